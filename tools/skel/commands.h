@@ -10,5 +10,7 @@ namespace skel::tools {
 
 void RegisterInspect(CLI::App& app);
 void RegisterSynth(CLI::App& app);
+void RegisterSolve(CLI::App& app);
+void RegisterEval(CLI::App& app);
 
 }  // namespace skel::tools

@@ -12,6 +12,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   skel::tools::RegisterInspect(app);
   skel::tools::RegisterSynth(app);
+  skel::tools::RegisterSolve(app);
+  skel::tools::RegisterEval(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

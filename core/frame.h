@@ -1,0 +1,47 @@
+// The per-frame data of the solver: what comes in (labelled markers, some missing) and what the
+// marker predictor makes of it. Sized once from the marker set; the per-frame path only writes
+// into these fixed buffers.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+namespace skel {
+
+// One marker as measured this frame. Positions are in the world frame W, millimetres.
+struct MarkerInput {
+  Eigen::Vector3d p_WM = Eigen::Vector3d::Zero();
+  bool measured = false;  // PhaseSpace cond > 0, C3D residual >= 0
+  // When one camera only saw the marker: the line p_WO + s * u_W it lies on.
+  bool has_ray = false;
+  Eigen::Vector3d ray_p_WO = Eigen::Vector3d::Zero();
+  Eigen::Vector3d ray_u_W = Eigen::Vector3d::UnitZ();
+};
+
+// Markers in the marker set's order (MarkerSet::markers()).
+struct MarkerFrame {
+  std::int64_t frame = 0;
+  double time_s = 0.0;  // capture time
+  std::vector<MarkerInput> markers;
+};
+
+// How an output marker position was obtained, best first.
+enum class MarkerState : std::uint8_t {
+  kMeasured,      // measured this frame
+  kRigid,         // missing; transferred rigidly from 3+ measured markers of its segment
+  kDistance,      // missing; constrained by distances to 1-2 measured neighbours
+  kRay,           // missing; constrained to a single camera's ray
+  kSkeleton,      // missing with its whole segment; moved with the nearest tracked segment
+  kExtrapolated,  // missing; predicted from its own motion only
+  kLost,          // missing for longer than the configured time; still output, never NaN
+  kUnknown,       // never seen: no position at all
+};
+const char* ToString(MarkerState state);
+
+struct MarkerEstimate {
+  Eigen::Vector3d p_WM = Eigen::Vector3d::Zero();
+  MarkerState state = MarkerState::kUnknown;
+};
+
+}  // namespace skel

@@ -1,0 +1,135 @@
+// The baselines the UKF predictor must beat (DESIGN 3.1), behind the same interface.
+#include <cmath>
+
+#include "core/predict/internal/predictors.h"
+
+namespace skel::predict::internal {
+
+HoldPredictor::HoldPredictor(const MarkerSet& markers, const PredictorOptions& options)
+    : options_(options), context_(markers, options), last_(markers.markers().size()) {}
+
+void HoldPredictor::ResetMarker(int marker) {
+  last_[static_cast<std::size_t>(marker)] = {};
+  context_.ForgetMarker(marker);
+}
+
+void HoldPredictor::Step(const MarkerFrame& in, std::span<MarkerEstimate> out) {
+  context_.BeginFrame(in, counters_);
+  for (int m = 0; m < context_.size(); ++m) {
+    MarkerEstimate& last = last_[static_cast<std::size_t>(m)];
+    if (context_.measured(m)) {
+      last = {context_.input(m).p_WM, MarkerState::kMeasured};
+    } else if (last.state != MarkerState::kUnknown) {
+      last.state = context_.seconds_since_measured(m) > options_.lost_after_s ? MarkerState::kLost
+                                                                               : MarkerState::kExtrapolated;
+    }
+    out[static_cast<std::size_t>(m)] = last;
+  }
+  context_.EndFrame(out);
+}
+
+ConstantVelocityPredictor::ConstantVelocityPredictor(const MarkerSet& markers,
+                                                     const PredictorOptions& options)
+    : options_(options), context_(markers, options), tracks_(markers.markers().size()) {}
+
+void ConstantVelocityPredictor::ResetMarker(int marker) {
+  tracks_[static_cast<std::size_t>(marker)] = {};
+  context_.ForgetMarker(marker);
+}
+
+void ConstantVelocityPredictor::Step(const MarkerFrame& in, std::span<MarkerEstimate> out) {
+  context_.BeginFrame(in, counters_);
+  const double dt = context_.dt();
+  const double q = options_.cv_acceleration_psd;
+  const double r = options_.measurement_sigma_mm * options_.measurement_sigma_mm;
+  const double v0 = options_.filter.initial_velocity_sigma * options_.filter.initial_velocity_sigma;
+  for (int m = 0; m < context_.size(); ++m) {
+    Track& t = tracks_[static_cast<std::size_t>(m)];
+    MarkerEstimate& e = out[static_cast<std::size_t>(m)];
+    const bool measured = context_.measured(m);
+    const Eigen::Vector3d& z = context_.input(m).p_WM;
+    if (!t.initialized) {
+      if (measured) {
+        for (int a = 0; a < 3; ++a) t.axis[a] = {z[a], 0.0, r, 0.0, v0};
+        t.initialized = true;
+        e = {z, MarkerState::kMeasured};
+      } else {
+        e = {};
+      }
+      continue;
+    }
+    const bool lost = !measured && context_.seconds_since_measured(m) > options_.lost_after_s;
+    Eigen::Vector3d p;
+    for (int a = 0; a < 3; ++a) {
+      Axis& x = t.axis[a];
+      if (!lost) {
+        // Predict: F = [[1, dt], [0, 1]], Q = q [[dt^3/3, dt^2/2], [dt^2/2, dt]].
+        x.p += dt * x.v;
+        const double pp = x.ppp + 2 * dt * x.ppv + dt * dt * x.pvv + q * dt * dt * dt / 3;
+        const double pv = x.ppv + dt * x.pvv + q * dt * dt / 2;
+        const double vv = x.pvv + q * dt;
+        x.ppp = pp;
+        x.ppv = pv;
+        x.pvv = vv;
+      }
+      if (measured) {
+        const double s = x.ppp + r;
+        const double kp = x.ppp / s;
+        const double kv = x.ppv / s;
+        const double innovation = z[a] - x.p;
+        x.p += kp * innovation;
+        x.v += kv * innovation;
+        const double pp = (1 - kp) * x.ppp;
+        const double pv = (1 - kp) * x.ppv;
+        const double vv = x.pvv - kv * x.ppv;
+        x.ppp = pp;
+        x.ppv = pv;
+        x.pvv = vv;
+      }
+      p[a] = x.p;
+    }
+    if (measured) {
+      e = {z, MarkerState::kMeasured};
+    } else {
+      e = {p, lost ? MarkerState::kLost : MarkerState::kExtrapolated};
+    }
+  }
+  context_.EndFrame(out);
+}
+
+RigidFillPredictor::RigidFillPredictor(const MarkerSet& markers, const PredictorOptions& options,
+                                       bool skeleton)
+    : options_(options), context_(markers, options), skeleton_(skeleton),
+      last_(markers.markers().size()) {}
+
+void RigidFillPredictor::ResetMarker(int marker) {
+  last_[static_cast<std::size_t>(marker)] = {};
+  context_.ForgetMarker(marker);
+}
+
+void RigidFillPredictor::Step(const MarkerFrame& in, std::span<MarkerEstimate> out) {
+  context_.BeginFrame(in, counters_);
+  for (int m = 0; m < context_.size(); ++m) {
+    MarkerEstimate& last = last_[static_cast<std::size_t>(m)];
+    if (context_.measured(m)) {
+      last = {context_.input(m).p_WM, MarkerState::kMeasured};
+    } else if (last.state != MarkerState::kUnknown) {
+      Eigen::Vector3d p;
+      double sigma = 0.0;
+      if (skeleton_ && context_.MeasuredNeighbours(m) < 2 && context_.SkeletonTransfer(m, &p)) {
+        last = {p, MarkerState::kSkeleton};
+      } else if (context_.RigidTransfer(m, &p, &sigma)) {
+        last = {p, MarkerState::kRigid};
+      } else if (context_.PartialRigidTransfer(m, &p)) {
+        last = {p, MarkerState::kRigid};
+      } else {
+        last.state = context_.seconds_since_measured(m) > options_.lost_after_s ? MarkerState::kLost
+                                                                                 : MarkerState::kExtrapolated;
+      }
+    }
+    out[static_cast<std::size_t>(m)] = last;
+  }
+  context_.EndFrame(out);
+}
+
+}  // namespace skel::predict::internal

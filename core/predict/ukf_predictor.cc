@@ -1,0 +1,117 @@
+// The solver's marker predictor (DESIGN 3.1).
+#include <cmath>
+
+#include "core/predict/internal/predictors.h"
+
+namespace skel::predict::internal {
+
+UkfPredictor::UkfPredictor(const MarkerSet& markers, const PredictorOptions& options)
+    : options_(options), context_(markers, options) {
+  MarkerFilter::Options filter = options.filter;
+  filter.lost_after_s = options.lost_after_s;
+  filters_.assign(markers.markers().size(), MarkerFilter(filter));
+  gated_run_.assign(markers.markers().size(), 0);
+}
+
+void UkfPredictor::ResetMarker(int marker) {
+  filters_[static_cast<std::size_t>(marker)].Clear();
+  gated_run_[static_cast<std::size_t>(marker)] = 0;
+  context_.ForgetMarker(marker);
+}
+
+void UkfPredictor::Step(const MarkerFrame& in, std::span<MarkerEstimate> out) {
+  context_.BeginFrame(in, counters_);
+  for (int m = 0; m < context_.size(); ++m) out[static_cast<std::size_t>(m)] = StepMarker(m);
+  context_.EndFrame(out);
+}
+
+MarkerEstimate UkfPredictor::StepMarker(int m) {
+  MarkerFilter& filter = filters_[static_cast<std::size_t>(m)];
+  const MarkerInput& input = context_.input(m);
+  const double sigma = options_.measurement_sigma_mm;
+  if (!filter.initialized()) {
+    if (input.measured && filter.Initialize(input.p_WM, sigma)) {
+      return {input.p_WM, MarkerState::kMeasured};
+    }
+    return {};
+  }
+  // A lost marker is held where it was lost: pure prediction that long is no longer informative.
+  if (!filter.lost() || input.measured) {
+    const PredictSummary predicted = filter.Predict(context_.dt());
+    counters_.filter_resets += predicted.reset ? 1 : 0;
+  }
+
+  Measurement z;
+  MarkerState constrained = MarkerState::kExtrapolated;
+  if (input.measured) {
+    z.SetPosition(input.p_WM, sigma);
+  } else {
+    Eigen::Vector3d p;
+    double rigid_sigma = 0.0;
+    if (context_.RigidTransfer(m, &p, &rigid_sigma)) {
+      z.SetPosition(p, rigid_sigma);
+      constrained = MarkerState::kRigid;
+    } else {
+      // One or two measured neighbours leave the marker free on a sphere or a circle around
+      // them, and none leave it free altogether. Loose position priors say where: the partial
+      // rigid fill from those neighbours (smallest rotation from two, shift from one) and the
+      // rigid motion of the nearest tracked segment of the tree; the distances pin the rest.
+      const int neighbours = context_.MeasuredNeighbours(m);
+      const int distances = context_.AddDistanceConstraints(m, &z);
+      double information = 0.0;
+      Eigen::Vector3d weighted = Eigen::Vector3d::Zero();
+      if (neighbours > 0 && context_.PartialRigidTransfer(m, &p)) {
+        const double s = neighbours >= 2 ? options_.partial_rigid_sigma_mm
+                                         : options_.shift_sigma_mm;
+        information += 1.0 / (s * s);
+        weighted += p / (s * s);
+      }
+      if (neighbours < options_.skeleton_prior_below_neighbours && context_.SkeletonTransfer(m, &p)) {
+        const double s = options_.skeleton_sigma_floor_mm +
+                         options_.skeleton_sigma_growth_mm_per_s * context_.seconds_since_measured(m);
+        information += 1.0 / (s * s);
+        weighted += p / (s * s);
+        constrained = MarkerState::kSkeleton;
+      }
+      if (information > 0.0) z.SetPosition(weighted / information, 1.0 / std::sqrt(information));
+      if (distances > 0) constrained = MarkerState::kDistance;
+    }
+    if (input.has_ray) {
+      z.SetRay(input.ray_p_WO, input.ray_u_W, 2.0);
+      if (constrained == MarkerState::kExtrapolated) constrained = MarkerState::kRay;
+    }
+  }
+  if (z.empty()) {
+    return {filter.position(), filter.lost() ? MarkerState::kLost : MarkerState::kExtrapolated};
+  }
+  const UpdateSummary s = filter.Update(z);
+  counters_.filter_resets += s.reset ? 1 : 0;
+  counters_.gated += (s.position == Fusion::kGated) + (s.ray == Fusion::kGated) +
+                     (s.distances[0] == Fusion::kGated) + (s.distances[1] == Fusion::kGated);
+  if (input.measured) {
+    if (s.position == Fusion::kFused) {
+      gated_run_[static_cast<std::size_t>(m)] = 0;
+      return {input.p_WM, MarkerState::kMeasured};
+    }
+    // Gated: a spike or a swap, unless it persists, in which case the marker really moved.
+    if (++gated_run_[static_cast<std::size_t>(m)] >= options_.reinitialise_after_gated_frames) {
+      gated_run_[static_cast<std::size_t>(m)] = 0;
+      filter.Initialize(input.p_WM, sigma);
+      ++counters_.reinitialised;
+      return {input.p_WM, MarkerState::kMeasured};
+    }
+    return {filter.position(), MarkerState::kExtrapolated};
+  }
+  if (!s.fused()) {
+    return {filter.position(), filter.lost() ? MarkerState::kLost : MarkerState::kExtrapolated};
+  }
+  if (constrained == MarkerState::kDistance || constrained == MarkerState::kRigid ||
+      constrained == MarkerState::kSkeleton) {
+    const bool position_used = s.position == Fusion::kFused;
+    const bool distance_used = s.distances[0] == Fusion::kFused || s.distances[1] == Fusion::kFused;
+    if (!position_used && !distance_used) constrained = s.ray == Fusion::kFused ? MarkerState::kRay : MarkerState::kExtrapolated;
+  }
+  return {filter.position(), constrained};
+}
+
+}  // namespace skel::predict::internal

@@ -1,0 +1,161 @@
+// skel solve IN.c3d --markerset FILE --markers-out M.csv [--c3d-out OUT.c3d] [--predictor NAME]:
+// the per-frame solver over a recording, frame by frame, exactly as the daemon runs it.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "core/io/c3d.h"
+#include "core/io/marker_csv.h"
+#include "core/predict/predictor_settings.h"
+#include "core/solver/solver.h"
+#include "daemon/config/markerset_loader.h"
+#include "tools/skel/commands.h"
+#include "tools/skel/progress.h"
+
+namespace skel::tools {
+namespace {
+
+struct SolveOptions {
+  std::string in;
+  std::string markerset;
+  std::string markers_out;
+  std::string joints_out;
+  std::string c3d_out;
+  std::string predictor = "ukf";
+  std::vector<std::string> settings;
+};
+
+struct FileCloser {
+  void operator()(std::FILE* f) const {
+    if (f != nullptr) std::fclose(f);
+  }
+};
+
+void Run(const SolveOptions& o) {
+  if (!o.joints_out.empty()) {
+    throw std::runtime_error(
+        "--joints-out: joint centres are not solved yet (they come with segment poses and "
+        "joint-centre estimation); only --markers-out and --c3d-out are available");
+  }
+  const io::C3dFile file = io::ReadC3d(o.in);
+  const io::PointRecording& rec = file.points;
+  const MarkerSet markers = config::LoadMarkerSet(o.markerset);
+  const MarkerBinding binding = BindMarkers(markers, rec.labels);
+  if (binding.unbound.size() == markers.markers().size()) {
+    throw std::runtime_error(o.in + ": none of the markers of " + o.markerset +
+                             " is among the recording's labels");
+  }
+  for (int m : binding.unbound) {
+    std::fprintf(stderr, "warning: marker %s of %s is not in %s; it is reported unknown\n",
+                 markers.markers()[static_cast<std::size_t>(m)].ToString().c_str(),
+                 markers.name().c_str(), o.in.c_str());
+  }
+  SolverOptions options;
+  options.predictor = o.predictor;
+  options.prediction.rate_hz = rec.rate_hz;
+  for (const auto& setting : o.settings) predict::ApplySetting(options.prediction, setting);
+  Solver solver(markers, options);
+
+  std::unique_ptr<std::FILE, FileCloser> csv(std::fopen(o.markers_out.c_str(), "w"));
+  if (!csv) throw std::runtime_error(o.markers_out + ": cannot open for writing");
+  std::vector<std::string> labels;
+  for (const auto& k : markers.markers()) labels.push_back(k.ToString());
+  io::MarkerCsvWriter writer(csv.get(), labels);
+
+  io::PointRecording filled;
+  if (!o.c3d_out.empty()) {
+    filled.rate_hz = rec.rate_hz;
+    filled.first_frame = rec.first_frame;
+    filled.labels = labels;
+    filled.Allocate(rec.frame_count);
+  }
+  std::array<long long, 8> state_counts{};
+  std::vector<double> step_us;
+  step_us.reserve(static_cast<std::size_t>(rec.frame_count));
+  MarkerFrame frame;
+  Progress progress("solving", rec.frame_count);
+  for (int f = 0; f < rec.frame_count; ++f) {
+    FillMarkerFrame(rec, binding, f, frame);
+    const auto t0 = std::chrono::steady_clock::now();
+    const SolvedFrame& out = solver.Step(frame);
+    const auto t1 = std::chrono::steady_clock::now();
+    step_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    writer.WriteRow(out.frame, out.time_s, out.markers);
+    for (std::size_t m = 0; m < out.markers.size(); ++m) {
+      const MarkerEstimate& e = out.markers[m];
+      ++state_counts[static_cast<std::size_t>(e.state)];
+      if (o.c3d_out.empty() || e.state == MarkerState::kUnknown) continue;
+      float* p = filled.position(f, static_cast<int>(m));
+      for (int a = 0; a < 3; ++a) p[a] = static_cast<float>(e.p_WM[a]);
+      // Residual 0 marks a computed (gap-filled) sample, as C3D writers do.
+      const int point = binding.point_of_marker[m];
+      filled.residual[static_cast<std::size_t>(f) * labels.size() + m] =
+          e.state == MarkerState::kMeasured && point >= 0
+              ? rec.residual[static_cast<std::size_t>(f) * rec.labels.size() + static_cast<std::size_t>(point)]
+              : 0.0F;
+    }
+    progress.Update(f + 1);
+  }
+  progress.Done();
+  if (std::fflush(csv.get()) != 0) throw std::runtime_error(o.markers_out + ": write failed");
+  if (!o.c3d_out.empty()) io::WriteC3d(o.c3d_out, filled);
+
+  std::sort(step_us.begin(), step_us.end());
+  const auto pct = [&](double q) {
+    return step_us.empty() ? 0.0 : step_us[static_cast<std::size_t>(q * (step_us.size() - 1))];
+  };
+  const predict::PredictorCounters& c = solver.predictor().counters();
+  std::printf("%s: %d frames, %zu markers, predictor %s\n", o.in.c_str(), rec.frame_count,
+              markers.markers().size(), solver.predictor().name());
+  std::printf("samples:");
+  for (std::size_t s = 0; s < state_counts.size() - 1; ++s) {
+    if (state_counts[s] > 0) std::printf(" %s %lld", ToString(static_cast<MarkerState>(s)), state_counts[s]);
+  }
+  if (state_counts[static_cast<std::size_t>(MarkerState::kUnknown)] > 0) {
+    std::printf(" unknown %lld", state_counts[static_cast<std::size_t>(MarkerState::kUnknown)]);
+  }
+  std::printf("\ncounters: gated %lld, reinitialised %lld, filter resets %lld, invalid samples %lld\n",
+              static_cast<long long>(c.gated), static_cast<long long>(c.reinitialised),
+              static_cast<long long>(c.filter_resets), static_cast<long long>(c.invalid_samples));
+  std::printf("time per frame: median %.1f us, p99 %.1f us, max %.1f us\n", pct(0.5), pct(0.99),
+              step_us.empty() ? 0.0 : step_us.back());
+}
+
+}  // namespace
+
+void RegisterSolve(CLI::App& app) {
+  auto o = std::make_shared<SolveOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "solve",
+      "Run the per-frame solver over a C3D recording, frame by frame with no look-ahead (as the "
+      "daemon does), and write the gap-free markers with their states");
+  cmd->add_option("in", o->in, "Input C3D file")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--markerset", o->markerset, "Marker-set file (TOML)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--markers-out", o->markers_out,
+                  "Markers CSV: frame,time_s,<label>_x,_y,_z,_state per marker (mm)")
+      ->required();
+  cmd->add_option("--joints-out", o->joints_out, "Joints CSV (not available yet)");
+  cmd->add_option("--c3d-out", o->c3d_out, "Write the gap-filled markers as C3D");
+  std::vector<std::string> names;
+  for (auto n : predict::PredictorNames()) names.emplace_back(n);
+  cmd->add_option("--predictor", o->predictor, "Marker predictor")
+      ->check(CLI::IsMember(names))
+      ->capture_default_str();
+  cmd->add_option("--set", o->settings,
+                  "Predictor option NAME=VALUE (repeatable), e.g. filter.acceleration_psd=3e7; "
+                  "--list-settings shows them");
+  cmd->add_flag_callback("--list-settings", [] {
+    for (const auto& s : predict::ListSettings({})) std::printf("%s\n", s.c_str());
+    throw CLI::Success();
+  }, "List the predictor options and their defaults, then exit");
+  cmd->callback([o] { Run(*o); });
+}
+
+}  // namespace skel::tools
