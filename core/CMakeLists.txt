@@ -1,6 +1,7 @@
 # core/: the solver library. Eigen and the standard library only.
 add_library(skel_core
   frame.cc
+  frame_assembler.cc
   pose/horn.cc
   predict/predictor.cc
   predict/predictor_settings.cc

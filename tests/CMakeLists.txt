@@ -18,6 +18,7 @@ gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
 # only into executables that count allocations.
 add_executable(solver_tests
   core/predict/predictor_test.cc
+  core/predict/frame_assembler_test.cc
   support/alloc_counter.cc
 )
 target_link_libraries(solver_tests PRIVATE skel_core GTest::gtest_main)

@@ -1,13 +1,40 @@
+// The marker filter (see marker_filter.h). The per-frame path is Predict, then Update: the
+// general stacked update, or UpdatePositionOnly for the common measurement that is only a
+// position; both end in FinishUpdate (turn-rate projection, sanity check, clocks).
+//
+// Noise defaults, and why (tune them on the recordings that matter; numbers below are from
+// four 120 Hz recordings in ../shared/data/mocap: CMU 85_12 and 85_02, HDM05 bd and mm, with
+// 0.5 mm noise added, 1 s measured then a 0.1 or 0.25 s artificial gap, every marker):
+//
+// - acceleration_psd q_a = 1e7 mm^2/s^3. White acceleration changes the velocity by
+//   sqrt(q_a t) per axis in time t: 1 m/s in 0.1 s, 290 mm/s in one 120 Hz frame. Markers in
+//   these recordings reach 12 m/s and 50 to 275 m/s^2 (feet and hands in 85_02). The gate
+//   says what is too small: at gate_probability 0.9999 a consistent filter rejects 0.01 % of
+//   clean measurements; on these recordings q_a = 1e5 rejects 3.7 %, 1e6 0.7 %, 3e6 0.2 %,
+//   1e7 0.02 to 0.03 %, 3e7 under 0.01 %. Gap errors are flat (within 2 %) from 3e6 to 3e7
+//   and grow beyond (1e8: +6 %), so 1e7 is the smallest value whose gating is near nominal.
+//   With these defaults the 0.25 s gap RMSE is 120 mm, against 163 mm for a constant-velocity
+//   filter and 162 mm for holding the last value (0.1 s: 32, 42 and 77 mm).
+// - turn_rate_psd q_w = 64 rad^2/s^3. A limb marker's turn rate follows its segment's angular
+//   velocity, which reverses within a fraction of a second (an arm swinging +-3 rad/s at 1 Hz
+//   changes w by about 2.5 rad/s in 0.1 s; sqrt(64 x 0.1) = 2.5). On the recordings the gap
+//   error falls as q_w grows to about 256 and rises again beyond 1024; 64 is within 1 to 7 %
+//   of 256 on each file while keeping w meaningful on smooth paths (on a 1 mm-noise circle the
+//   turn rate's steady sigma is about 5 rad/s at 64 and 9 rad/s at 256). q_w = 0 (a constant
+//   turn) is 20 to 33 % worse.
+// - initial_velocity_sigma 2 m/s, initial_turn_rate_sigma 5 rad/s: typical marker speeds and
+//   limb angular rates; the two-point initialisation makes the velocity prior nearly
+//   irrelevant (it pulls the difference quotient by under 1 %).
+// - gate_probability 0.9999: one false rejection in 10^4 clean frames when the filter is
+//   consistent, while a 100 mm spike (hundreds of sigma at 120 Hz) is always caught.
 #include "core/predict/marker_filter.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
-
-#include <Eigen/Cholesky>
-#include <Eigen/Geometry>
 
 #include "core/predict/internal/chi_square.h"
 #include "core/predict/internal/small_cholesky.h"
@@ -43,8 +70,8 @@ bool Fuse(const internal::MeasMatrix& S, const internal::MeasVector& nu,
   const int rows = static_cast<int>(S.rows());
   internal::MeasMatrix L = S;
   if (!internal::CholeskyLowerInPlace(&L, rows)) return false;
-  using GainT = Eigen::Matrix<double, Eigen::Dynamic, kStateSize, 0, kMaxMeasurementRows,
-                              kStateSize>;
+  using GainT =
+      Eigen::Matrix<double, Eigen::Dynamic, kStateSize, 0, kMaxMeasurementRows, kStateSize>;
   GainT gain_t = Pxz.transpose();  // becomes K^T = S^-1 P_xz^T
   internal::CholeskySolveInPlace(L, rows, &gain_t);
   x->noalias() += gain_t.transpose().lazyProduct(nu);
@@ -137,8 +164,8 @@ MarkerFilter::MarkerFilter(const Options& options) : options_(options) {
   if (!options_.IsValid(&why)) {
     throw std::invalid_argument("MarkerFilter::Options: " + why);
   }
-  const internal::UnscentedWeights w = internal::ComputeUnscentedWeights(
-      kStateSize, options_.alpha, options_.beta, options_.kappa);
+  const internal::UnscentedWeights w =
+      internal::ComputeUnscentedWeights(kStateSize, options_.alpha, options_.beta, options_.kappa);
   gamma_ = w.gamma;
   weight_m0_ = w.mean0;
   weight_c0_ = w.cov0;
@@ -197,13 +224,12 @@ void MarkerFilter::SetState(const StateVector& x, const StateCovariance& P) {
 // The state and the variances are finite. A sum is finite only if every term is (NaN and
 // infinities propagate; a sum of finite terms that overflows is just as broken). A non-finite
 // covariance off the diagonal is caught by the next factorisation, which sees it in a pivot.
-bool MarkerFilter::StateIsSane() const {
-  return std::isfinite(x_.sum() + P_.diagonal().sum());
-}
+bool MarkerFilter::StateIsSane() const { return std::isfinite(x_.sum() + P_.diagonal().sum()); }
 
-// Cholesky factor of P; when P is not numerically positive definite, retries with a jitter of
-// 1e-10, 1e-8, 1e-6 and 1e-4 times its diagonal (scale-free, so position and velocity variances,
-// which differ by many orders of magnitude, are treated alike).
+// Cholesky factor of P (internal/small_cholesky.h rather than Eigen::LLT, which costs several
+// times more at this size); when P is not numerically positive definite, retries with a jitter
+// of 1e-10, 1e-8, 1e-6 and 1e-4 times its diagonal (scale-free, so position and velocity
+// variances, which differ by many orders of magnitude, are treated alike).
 bool MarkerFilter::FactorCovariance(const StateCovariance& P, StateCovariance* L,
                                     bool* jittered) const {
   if (internal::CholeskyLower(P, L)) return true;
@@ -253,7 +279,7 @@ PredictSummary MarkerFilter::Predict(double dt_s) {
   const Eigen::Vector3d p = x_.segment<3>(0);
   const Eigen::Vector3d v = x_.segment<3>(3);
   const Eigen::Vector3d w = x_.segment<3>(6);
-  const Eigen::Matrix<double, kStateSize, kStateSize> G = gamma_ * L;  // sigma offsets, (w,v,p)
+  const StateCovariance G = gamma_ * L;  // sigma-point offsets, rows and columns (w, v, p)
 
   // The centre, and the (p, v) images e_j of the v and p columns (j = 3..8).
   const internal::VtmCoefficients c0 = internal::ComputeVtmCoefficients(w.squaredNorm(), dt_s);
@@ -276,8 +302,7 @@ PredictSummary MarkerFilter::Predict(double dt_s) {
   for (int j = 0; j < 3; ++j) {
     for (const double sign : {1.0, -1.0}) {
       const Eigen::Vector3d w_j = w + sign * G.block<3, 1>(0, j);
-      const internal::VtmCoefficients c =
-          internal::ComputeVtmCoefficients(w_j.squaredNorm(), dt_s);
+      const internal::VtmCoefficients c = internal::ComputeVtmCoefficients(w_j.squaredNorm(), dt_s);
       internal::ApplyVtm(c, dt_s, v + sign * G.block<3, 1>(3, j), w_j, &dp, &v_new);
       const int column = sign > 0.0 ? j : 3 + j;
       Yw.block<3, 1>(0, column) = p + sign * G.block<3, 1>(6, j) + dp;
@@ -290,17 +315,26 @@ PredictSummary MarkerFilter::Predict(double dt_s) {
   const Vector6d d0 = y0 - mean;
   const Eigen::Matrix<double, 6, 6> Dw = Yw.colwise() - mean;
   // (p, v) block: centre, the 6 w points, and sum over the 12 points (d0 +- e_j)(d0 +- e_j)^T =
-  // 12 d0 d0^T + 2 E E^T.
-  Eigen::Matrix<double, 6, 6> P_xx = Dw.lazyProduct(Dw.transpose());
-  P_xx.noalias() += 2.0 * E.lazyProduct(E.transpose());
-  P_xx *= weight_i_;
-  P_xx.noalias() += (weight_c0_ + 2.0 * (kStateSize - 3) * weight_i_) * d0 * d0.transpose();
+  // 12 d0 d0^T + 2 E E^T. Lower triangle, mirrored: P stays exactly symmetric.
+  StateCovariance P;
+  const double weight_d0 = weight_c0_ + 2.0 * (kStateSize - 3) * weight_i_;
+  for (int j = 0; j < 6; ++j) {
+    for (int i = j; i < 6; ++i) {
+      double sum_w = 0.0;
+      double sum_e = 0.0;
+      for (int k = 0; k < 6; ++k) {
+        sum_w += Dw(i, k) * Dw(j, k);
+        sum_e += E(i, k) * E(j, k);
+      }
+      P(i, j) = weight_i_ * (sum_w + 2.0 * sum_e) + weight_d0 * d0(i) * d0(j);
+      P(j, i) = P(i, j);
+    }
+  }
   // w deviates by exactly +-gamma L_w on the w columns and 0 elsewhere: P_ww is unchanged and
   // the cross-covariance is w_i sum_j (Y+_j - Y-_j) (gamma L_w,j)^T.
-  StateCovariance P;
-  P.topLeftCorner<6, 6>() = P_xx;
-  P.topRightCorner<6, 3>() = weight_i_ * (Yw.leftCols<3>() - Yw.rightCols<3>())
-                                             .lazyProduct(G.topLeftCorner<3, 3>().transpose());
+  P.topRightCorner<6, 3>() =
+      weight_i_ *
+      (Yw.leftCols<3>() - Yw.rightCols<3>()).lazyProduct(G.topLeftCorner<3, 3>().transpose());
   P.bottomLeftCorner<3, 6>() = P.topRightCorner<6, 3>().transpose();
   P.bottomRightCorner<3, 3>() = P_.bottomRightCorner<3, 3>();
   StateVector mean_x;
@@ -315,9 +349,8 @@ PredictSummary MarkerFilter::Predict(double dt_s) {
   const double q_pv = q * t2 / 2.0;
   const double q_vv = q * dt_s;
   const double max_w_variance = options_.max_turn_rate_sigma * options_.max_turn_rate_sigma;
-  const double q_ww = P.block<3, 3>(6, 6).trace() / 3.0 < max_w_variance
-                          ? options_.turn_rate_psd * dt_s
-                          : 0.0;
+  const double q_ww =
+      P.block<3, 3>(6, 6).trace() / 3.0 < max_w_variance ? options_.turn_rate_psd * dt_s : 0.0;
   for (int a = 0; a < 3; ++a) {
     P(a, a) += q_pp;
     P(a, 3 + a) += q_pv;
@@ -327,7 +360,7 @@ PredictSummary MarkerFilter::Predict(double dt_s) {
   }
 
   x_ = mean_x;
-  P_ = 0.5 * (P + P.transpose());
+  P_ = P;
   time_since_fused_s_ += dt_s;
   time_since_position_s_ += dt_s;
   if (in_gated_run_) {
@@ -475,8 +508,10 @@ void MarkerFilter::UpdatePositionOnly(const Measurement& m, bool gate, UpdateSum
   Eigen::Matrix3d S = P_.topLeftCorner<3, 3>();
   S.diagonal().array() += m.position_sigma_mm * m.position_sigma_mm;
   Eigen::Matrix3d L;
-  if (!internal::CholeskyLower(S, &L)) {
-    summary->position = Fusion::kInvalid;
+  if (!internal::CholeskyLower(S, &L)) {  // P_pp + R not positive definite: P is broken
+    ResetAroundLastGoodPosition();
+    *summary = UpdateSummary();
+    summary->reset = true;
     return;
   }
   // S^-1 = L^-T L^-1, with the inverse of the lower-triangular L written out.

@@ -16,8 +16,8 @@
 // With nothing to fuse, Predict alone is the pure prediction; time_since_fused_s() and lost()
 // let the caller flag the marker as lost.
 //
-// After each update the component of w along v, which no measurement can see (a turn about the
-// direction of travel does not move the marker), is removed from the mean and the covariance.
+// After each update the component of w along v, which one frame's acceleration w x v cannot
+// show, is removed from the mean and the covariance (Options::project_turn_rate).
 //
 // Real-time contract: Predict, Update and every accessor allocate nothing, take no locks, never
 // throw and never log; all storage is fixed-size Eigen. Construction and Initialize may not be
@@ -27,19 +27,28 @@
 // non-finite value, a non-positive sigma or a zero ray direction is skipped and reported as
 // kInvalid. If the covariance stops being finite and positive definite (after a jitter
 // fallback) the filter resets itself around its last good position with a large covariance,
-// reports it in the summary and counts it in reset_count().
+// reports it in the summary and counts it in reset_count(). If measured positions keep
+// failing the gate (the filter, not the data, is wrong) it re-initialises from them; see
+// Options::reinitialize_after_gated_s.
+//
+// Gating is per part: the position, each distance and the ray are tested on their own, each
+// against its own rows' chi-square quantile, and only the parts that pass are fused (together,
+// in one update). A spike on the position thus leaves good constraints usable, and a bad
+// neighbour does not throw away a good position.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string>
-
-#include <Eigen/Core>
 
 namespace skel::predict {
 
 inline constexpr int kStateSize = 9;
-inline constexpr int kMaxDistanceConstraints = 2;
+// Three: a marker on a joint keeps its distances to the markers of both segments it joins, so
+// three neighbours across the two pin it to a point where two would leave a circle.
+inline constexpr int kMaxDistanceConstraints = 3;
 // Position (3) + distances (1 each) + ray (2).
 inline constexpr int kMaxMeasurementRows = 3 + kMaxDistanceConstraints + 2;
 
@@ -121,18 +130,18 @@ struct UpdateSummary {
   std::array<double, kMaxDistanceConstraints> distance_nis{};
   double ray_nis = 0.0;
 
-  int rows_fused = 0;         // rows of the stacked measurement that were used
-  bool initialized = false;   // this update initialised the filter from its position
-  bool jittered = false;      // the predicted covariance needed jitter to factor
-  bool reset = false;         // the filter reset itself; nothing was fused
+  int rows_fused = 0;        // rows of the stacked measurement that were used
+  bool initialized = false;  // this update initialised the filter from its position
+  bool reset = false;        // the filter reset itself; nothing was fused
   // Positions had been gated for Options::reinitialize_after_gated_s: the filter re-initialised
   // from the previous and this gated position (position is then kFused, the rest unused).
   bool reinitialized = false;
 
   [[nodiscard]] bool fused() const { return rows_fused > 0; }
   [[nodiscard]] bool any_gated() const {
-    return position == Fusion::kGated || distances[0] == Fusion::kGated ||
-           distances[1] == Fusion::kGated || ray == Fusion::kGated;
+    bool gated = position == Fusion::kGated || ray == Fusion::kGated;
+    for (Fusion d : distances) gated = gated || d == Fusion::kGated;
+    return gated;
   }
 };
 
@@ -142,7 +151,8 @@ class MarkerFilter {
     // Process noise. acceleration_psd (q_a, mm^2/s^3) is the spectral density of the white
     // acceleration driving (p, v): over dt the velocity gains variance q_a dt per axis.
     // turn_rate_psd (q_w, rad^2/s^3) drives the random walk of w: variance q_w dt per axis.
-    // See marker_filter.cc (kDefault...) for how the defaults were chosen.
+    // The defaults were chosen on 120 Hz CMU and HDM05 recordings; the reasoning and the
+    // numbers are at the top of marker_filter.cc.
     double acceleration_psd = 1.0e7;
     double turn_rate_psd = 64.0;
 
@@ -164,7 +174,10 @@ class MarkerFilter {
     double gate_probability = 0.9999;
 
     // Remove w's component along v after each update (DESIGN 3.1). It is invisible in one
-    // frame's acceleration, though not over several frames of a helix; see marker_filter.cc.
+    // frame's acceleration, but not over several frames: on a helix it is what turns the
+    // acceleration, and removing it makes the model follow the osculating circle instead
+    // (worse in long gaps; see TracksHelixAndPredictsThroughGap). On the 120 Hz recordings
+    // used for the defaults removing it is slightly better (3 % lower gap error), so it is on.
     bool project_turn_rate = true;
     // ... but only when |v| is above this (mm/s): below it the direction of v is noise.
     double min_projection_speed = 10.0;
@@ -238,8 +251,9 @@ class MarkerFilter {
   }
   [[nodiscard]] const Options& options() const { return options_; }
 
-  // Replaces the state and covariance as given (no checks: a broken covariance is caught by the
-  // next Predict or Update, which resets). Marks the filter initialised.
+  // Replaces the state and covariance as given (no checks: a non-finite or indefinite
+  // covariance is caught by the next Predict at the latest, which resets). Marks the filter
+  // initialised.
   void SetState(const StateVector& x, const StateCovariance& P);
 
  private:

@@ -43,8 +43,6 @@ bool PredictorOptions::IsValid(std::string* why) const {
                Field("skeleton_sigma_floor_mm", skeleton_sigma_floor_mm, "must be > 0")) &&
          Check(std::isfinite(skeleton_sigma_growth_mm_per_s) && skeleton_sigma_growth_mm_per_s >= 0, why,
                Field("skeleton_sigma_growth_mm_per_s", skeleton_sigma_growth_mm_per_s, "must be >= 0")) &&
-         Check(reinitialise_after_gated_frames >= 1, why,
-               Field("reinitialise_after_gated_frames", reinitialise_after_gated_frames, "must be >= 1")) &&
          Check(positive(cv_acceleration_psd), why,
                Field("cv_acceleration_psd", cv_acceleration_psd, "must be > 0")) &&
          filter.IsValid(why);

@@ -48,9 +48,6 @@ struct PredictorOptions {
   // The nearest tracked segment's prior is used while fewer than this many of the marker's own
   // segment neighbours are measured (0: never, 1: whole segment hidden only, 3: always).
   int skeleton_prior_below_neighbours = 2;
-  // A measured marker gated this many frames in a row is taken as real (a fast move, not a
-  // spike) and its filter restarts there.
-  int reinitialise_after_gated_frames = 3;
   MarkerFilter::Options filter;
   // The constant-velocity baseline's white-acceleration spectral density (mm^2/s^3).
   double cv_acceleration_psd = 1.0e7;

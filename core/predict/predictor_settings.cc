@@ -28,7 +28,7 @@ const Setting kSettings[] = {
     {"skeleton_sigma_floor_mm", &PredictorOptions::skeleton_sigma_floor_mm},
     {"skeleton_sigma_growth_mm_per_s", &PredictorOptions::skeleton_sigma_growth_mm_per_s},
     {"skeleton_prior_below_neighbours", &PredictorOptions::skeleton_prior_below_neighbours},
-    {"reinitialise_after_gated_frames", &PredictorOptions::reinitialise_after_gated_frames},
+    {"filter.reinitialize_after_gated_s", &MarkerFilter::Options::reinitialize_after_gated_s},
     {"cv_acceleration_psd", &PredictorOptions::cv_acceleration_psd},
     {"filter.acceleration_psd", &MarkerFilter::Options::acceleration_psd},
     {"filter.turn_rate_psd", &MarkerFilter::Options::turn_rate_psd},

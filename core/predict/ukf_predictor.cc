@@ -10,12 +10,10 @@ UkfPredictor::UkfPredictor(const MarkerSet& markers, const PredictorOptions& opt
   MarkerFilter::Options filter = options.filter;
   filter.lost_after_s = options.lost_after_s;
   filters_.assign(markers.markers().size(), MarkerFilter(filter));
-  gated_run_.assign(markers.markers().size(), 0);
 }
 
 void UkfPredictor::ResetMarker(int marker) {
   filters_[static_cast<std::size_t>(marker)].Clear();
-  gated_run_[static_cast<std::size_t>(marker)] = 0;
   context_.ForgetMarker(marker);
 }
 
@@ -86,20 +84,17 @@ MarkerEstimate UkfPredictor::StepMarker(int m) {
   }
   const UpdateSummary s = filter.Update(z);
   counters_.filter_resets += s.reset ? 1 : 0;
-  counters_.gated += (s.position == Fusion::kGated) + (s.ray == Fusion::kGated) +
-                     (s.distances[0] == Fusion::kGated) + (s.distances[1] == Fusion::kGated);
+  bool distance_used = false;
+  for (Fusion d : s.distances) {
+    counters_.gated += d == Fusion::kGated ? 1 : 0;
+    distance_used = distance_used || d == Fusion::kFused;
+  }
+  counters_.gated += (s.position == Fusion::kGated) + (s.ray == Fusion::kGated);
   if (input.measured) {
-    if (s.position == Fusion::kFused) {
-      gated_run_[static_cast<std::size_t>(m)] = 0;
-      return {input.p_WM, MarkerState::kMeasured};
-    }
-    // Gated: a spike or a swap, unless it persists, in which case the marker really moved.
-    if (++gated_run_[static_cast<std::size_t>(m)] >= options_.reinitialise_after_gated_frames) {
-      gated_run_[static_cast<std::size_t>(m)] = 0;
-      filter.Initialize(input.p_WM, sigma);
-      ++counters_.reinitialised;
-      return {input.p_WM, MarkerState::kMeasured};
-    }
+    // A gated position is a spike or a swap; if it persists the filter takes it as a real move
+    // and re-initialises there (Options::reinitialize_after_gated_s).
+    counters_.reinitialised += s.reinitialized ? 1 : 0;
+    if (s.position == Fusion::kFused || s.reinitialized) return {input.p_WM, MarkerState::kMeasured};
     return {filter.position(), MarkerState::kExtrapolated};
   }
   if (!s.fused()) {
@@ -108,7 +103,6 @@ MarkerEstimate UkfPredictor::StepMarker(int m) {
   if (constrained == MarkerState::kDistance || constrained == MarkerState::kRigid ||
       constrained == MarkerState::kSkeleton) {
     const bool position_used = s.position == Fusion::kFused;
-    const bool distance_used = s.distances[0] == Fusion::kFused || s.distances[1] == Fusion::kFused;
     if (!position_used && !distance_used) constrained = s.ray == Fusion::kFused ? MarkerState::kRay : MarkerState::kExtrapolated;
   }
   return {filter.position(), constrained};

@@ -1,8 +1,10 @@
 // Per-frame cost of marker prediction: Predict + Update for the 47 markers of one frame.
 //
 // Each benchmark iteration is one frame. Besides Google Benchmark's mean, every frame is timed
-// on its own (steady_clock) and the distribution is reported as counters: median, p99 and max
-// microseconds per frame, and heap allocations per frame (tests/support/alloc_counter).
+// on its own (steady_clock) and the distribution is reported as counters: median, p90, p99 and
+// max microseconds per frame, and heap allocations per frame (tests/support/alloc_counter).
+// BM_MachineJitter times a fixed loop the same way, to tell the filter's tail from the
+// machine's.
 //
 //   marker_filter_bench --benchmark_min_time=2
 //
@@ -10,6 +12,8 @@
 // "Typical" frames: 40 measured markers, 4 filled from two distance constraints plus a rigid
 // transfer, 2 with a ray and a distance, 1 with nothing. "Full" frames: every marker with
 // the largest stacked measurement (position, two distances, ray: 7 rows).
+#include <benchmark/benchmark.h>
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -17,8 +21,6 @@
 #include <numbers>
 #include <random>
 #include <vector>
-
-#include <benchmark/benchmark.h>
 
 #include "core/predict/marker_filter.h"
 #include "tests/support/alloc_counter.h"
@@ -155,11 +157,12 @@ void RunFrames(benchmark::State& state, bool full) {
     return frame_us[index];
   };
   state.counters["median_us"] = percentile(0.5);
+  state.counters["p90_us"] = percentile(0.90);
   state.counters["p99_us"] = percentile(0.99);
   state.counters["max_us"] = frame_us.empty() ? 0.0 : frame_us.back();
   state.counters["allocs_per_frame"] =
-      static_cast<double>(allocations) / static_cast<double>(std::max<std::int64_t>(
-                                             1, static_cast<std::int64_t>(state.iterations())));
+      static_cast<double>(allocations) /
+      static_cast<double>(std::max<std::int64_t>(1, static_cast<std::int64_t>(state.iterations())));
   state.counters["markers"] = kMarkers;
 }
 
@@ -246,12 +249,37 @@ void BM_SingleMarkerUpdateConstraintsOnly(benchmark::State& state) {
   }
 }
 
+// The machine's own jitter, for reading the p99 of the frames above: a fixed arithmetic loop of
+// about one typical frame's duration (no memory traffic, no allocation), timed the same way. On
+// a virtual machine its p99 shows the stalls that every frame pays, whatever it computes.
+void BM_MachineJitter(benchmark::State& state) {
+  std::vector<double> loop_us;
+  loop_us.reserve(1 << 22);
+  double x = 1.0;
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    for (int i = 0; i < 7000; ++i) x = x * 1.0000001 + 1e-9;
+    benchmark::DoNotOptimize(x);
+    const auto stop = std::chrono::steady_clock::now();
+    if (loop_us.size() < loop_us.capacity()) {
+      loop_us.push_back(std::chrono::duration<double, std::micro>(stop - start).count());
+    }
+  }
+  std::sort(loop_us.begin(), loop_us.end());
+  if (loop_us.empty()) return;
+  state.counters["median_us"] = loop_us[loop_us.size() / 2];
+  state.counters["p90_us"] = loop_us[static_cast<std::size_t>(0.90 * (loop_us.size() - 1))];
+  state.counters["p99_us"] = loop_us[static_cast<std::size_t>(0.99 * (loop_us.size() - 1))];
+  state.counters["max_us"] = loop_us.back();
+}
+
 BENCHMARK(BM_Frame47Typical)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Frame47Full)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SingleMarkerPosition)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_SingleMarkerPredictOnly)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_SingleMarkerUpdateOnly)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_SingleMarkerUpdateConstraintsOnly)->Unit(benchmark::kNanosecond);
+BENCHMARK(BM_MachineJitter)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace skel::predict

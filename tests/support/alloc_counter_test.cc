@@ -1,12 +1,12 @@
 // The allocation counter must see what it claims to see, or "zero allocations" proves nothing.
 #include "tests/support/alloc_counter.h"
 
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
 #include <cstdlib>
 #include <memory>
 #include <vector>
-
-#include <Eigen/Core>
-#include <gtest/gtest.h>
 
 namespace skel::testing {
 namespace {

@@ -262,7 +262,8 @@ bool MarkerContext::PartialRigidTransfer(int m, Eigen::Vector3d* p_WM) const {
 }
 
 int MarkerContext::AddDistanceConstraints(int m, Measurement* z) const {
-  // The (up to) two measured neighbours with the most rigid known distance to m.
+  // The (up to) kMaxDistanceConstraints measured neighbours, over all of m's segments, with the
+  // most rigid known distance to m.
   std::array<const Neighbour*, kMaxDistanceConstraints> chosen{};
   std::array<double, kMaxDistanceConstraints> variance{};
   int count = 0;
@@ -270,20 +271,22 @@ int MarkerContext::AddDistanceConstraints(int m, Measurement* z) const {
     for (const Neighbour& k : list) {
       const RunningDistance& d = distances_[static_cast<std::size_t>(k.pair)];
       if (!measured(k.marker) || d.count < options_.min_distance_samples) continue;
-      const double v = d.variance();
       bool duplicate = false;
-      for (int i = 0; i < count; ++i) duplicate = duplicate || chosen[static_cast<std::size_t>(i)]->marker == k.marker;
-      if (duplicate) continue;
-      if (count < kMaxDistanceConstraints) {
-        chosen[static_cast<std::size_t>(count)] = &k;
-        variance[static_cast<std::size_t>(count++)] = v;
-      } else {
-        const auto worst = static_cast<std::size_t>(variance[0] > variance[1] ? 0 : 1);
-        if (v < variance[worst]) {
-          chosen[worst] = &k;
-          variance[worst] = v;
-        }
+      for (int i = 0; i < count; ++i) {
+        duplicate = duplicate || chosen[static_cast<std::size_t>(i)]->marker == k.marker;
       }
+      if (duplicate) continue;
+      const double v = d.variance();
+      std::size_t slot = static_cast<std::size_t>(count);
+      if (count == kMaxDistanceConstraints) {
+        slot = static_cast<std::size_t>(
+            std::max_element(variance.begin(), variance.end()) - variance.begin());
+        if (v >= variance[slot]) continue;
+      } else {
+        ++count;
+      }
+      chosen[slot] = &k;
+      variance[slot] = v;
     }
   }
   const double floor2 = options_.distance_sigma_floor_mm * options_.distance_sigma_floor_mm;

@@ -26,7 +26,6 @@ class UkfPredictor final : public MarkerPredictor {
   PredictorOptions options_;
   MarkerContext context_;
   std::vector<MarkerFilter> filters_;
-  std::vector<int> gated_run_;
 };
 
 // Hold the last known value.

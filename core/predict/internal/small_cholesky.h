@@ -3,9 +3,8 @@
 // more than these few hundred flops (the marker filter factors a 9x9 every frame per marker).
 #pragma once
 
-#include <cmath>
-
 #include <Eigen/Core>
+#include <cmath>
 
 namespace skel::predict::internal {
 

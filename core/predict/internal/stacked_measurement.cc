@@ -1,11 +1,9 @@
 #include "core/predict/internal/stacked_measurement.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-
-#include <Eigen/Cholesky>
-#include <Eigen/Geometry>
 
 #include "core/predict/internal/small_cholesky.h"
 
@@ -138,10 +136,10 @@ bool ComputeInnovationMoments(const StackedMeasurement& s, const StateVector& x,
     }
     for (int a = 0; a < nd; ++a) {
       for (int b = 0; b <= a; ++b) {
-        const double s_ab = weights.cov0 * z0(a) * z0(b) +
-                            w * (z_plus.row(a).dot(z_plus.row(b)) +
-                                 z_minus.row(a).dot(z_minus.row(b)) +
-                                 2.0 * (kStateSize - 3) * z0(a) * z0(b));
+        const double s_ab =
+            weights.cov0 * z0(a) * z0(b) +
+            w * (z_plus.row(a).dot(z_plus.row(b)) + z_minus.row(a).dot(z_minus.row(b)) +
+                 2.0 * (kStateSize - 3) * z0(a) * z0(b));
         mo.S(nl + a, nl + b) = s_ab;
         mo.S(nl + b, nl + a) = s_ab;
       }
@@ -152,13 +150,11 @@ bool ComputeInnovationMoments(const StackedMeasurement& s, const StateVector& x,
       L_cols_t(0, c) /= L_pp(0, 0);
       L_cols_t(1, c) = (L_cols_t(1, c) - L_pp(1, 0) * L_cols_t(0, c)) / L_pp(1, 1);
       L_cols_t(2, c) =
-          (L_cols_t(2, c) - L_pp(2, 0) * L_cols_t(0, c) - L_pp(2, 1) * L_cols_t(1, c)) /
-          L_pp(2, 2);
+          (L_cols_t(2, c) - L_pp(2, 0) * L_cols_t(0, c) - L_pp(2, 1) * L_cols_t(1, c)) / L_pp(2, 2);
     }
     const Eigen::Matrix<double, kMaxDistanceConstraints, 3> z_diff =
         (w * weights.gamma) * (z_plus - z_minus);
-    mo.Pxz.middleCols(nl, nd) =
-        L_cols_t.transpose().lazyProduct(z_diff.topRows(nd).transpose());
+    mo.Pxz.middleCols(nl, nd) = L_cols_t.transpose().lazyProduct(z_diff.topRows(nd).transpose());
     if (nl > 0) {
       // Cross terms between linear and distance rows: Cov(H p, d) = H P_pd.
       mo.S.block(0, nl, nl, nd) = s.H.lazyProduct(mo.Pxz.block(0, nl, 3, nd));

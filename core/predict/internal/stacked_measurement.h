@@ -12,9 +12,8 @@
 //     evaluations of the distances, with exactly the same result.
 #pragma once
 
-#include <array>
-
 #include <Eigen/Core>
+#include <array>
 
 #include "core/predict/internal/unscented.h"
 #include "core/predict/marker_filter.h"
@@ -37,9 +36,9 @@ struct StackedMeasurement {
   std::array<int, kMaxDistanceConstraints> distance_index{};  // into Measurement::distances
   std::array<Eigen::Vector3d, kMaxDistanceConstraints> p_WN{};
   Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxMeasurementRows, 3> H;  // linear rows, on p
-  MeasVector offset;    // c_r of the linear rows
-  MeasVector target;    // z of every row
-  MeasVector variance;  // the diagonal of R
+  MeasVector offset;                                                      // c_r of the linear rows
+  MeasVector target;                                                      // z of every row
+  MeasVector variance;                                                    // the diagonal of R
 };
 
 // The valid parts of `m` as rows; parts with non-finite values, a non-positive sigma, a

@@ -18,12 +18,11 @@
 // constant-velocity model exactly.
 #pragma once
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <cmath>
 #include <cstddef>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 
 namespace skel::predict::internal {
 

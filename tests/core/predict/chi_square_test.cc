@@ -1,8 +1,8 @@
 #include "core/predict/internal/chi_square.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 namespace skel::predict::internal {
 namespace {

@@ -1,10 +1,10 @@
 // The variable-turn process model against numerical integration and closed forms.
 #include "core/predict/internal/vtm_model.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
-
-#include <gtest/gtest.h>
 
 namespace skel::predict::internal {
 namespace {
