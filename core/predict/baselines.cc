@@ -5,32 +5,9 @@
 
 namespace skel::predict::internal {
 
-HoldPredictor::HoldPredictor(const MarkerSet& markers, const PredictorOptions& options)
-    : options_(options), context_(markers, options), last_(markers.markers().size()) {}
-
-void HoldPredictor::ResetMarker(int marker) {
-  last_[static_cast<std::size_t>(marker)] = {};
-  context_.ForgetMarker(marker);
-}
-
-void HoldPredictor::Step(const MarkerFrame& in, std::span<MarkerEstimate> out) {
-  context_.BeginFrame(in, counters_);
-  for (int m = 0; m < context_.size(); ++m) {
-    MarkerEstimate& last = last_[static_cast<std::size_t>(m)];
-    if (context_.measured(m)) {
-      last = {context_.input(m).p_WM, MarkerState::kMeasured};
-    } else if (last.state != MarkerState::kUnknown) {
-      last.state = context_.seconds_since_measured(m) > options_.lost_after_s ? MarkerState::kLost
-                                                                               : MarkerState::kExtrapolated;
-    }
-    out[static_cast<std::size_t>(m)] = last;
-  }
-  context_.EndFrame(out);
-}
-
 ConstantVelocityPredictor::ConstantVelocityPredictor(const MarkerSet& markers,
                                                      const PredictorOptions& options)
-    : options_(options), context_(markers, options), tracks_(markers.markers().size()) {}
+    : ContextPredictor(markers, options), tracks_(markers.markers().size()) {}
 
 void ConstantVelocityPredictor::ResetMarker(int marker) {
   tracks_[static_cast<std::size_t>(marker)] = {};
@@ -97,34 +74,53 @@ void ConstantVelocityPredictor::Step(const MarkerFrame& in, std::span<MarkerEsti
   context_.EndFrame(out);
 }
 
-RigidFillPredictor::RigidFillPredictor(const MarkerSet& markers, const PredictorOptions& options,
-                                       bool skeleton)
-    : options_(options), context_(markers, options), skeleton_(skeleton),
-      last_(markers.markers().size()) {}
+FillPredictor::FillPredictor(const MarkerSet& markers, const PredictorOptions& options, Mode mode)
+    : ContextPredictor(markers, options), mode_(mode), last_(markers.markers().size()) {}
 
-void RigidFillPredictor::ResetMarker(int marker) {
+const char* FillPredictor::name() const {
+  switch (mode_) {
+    case Mode::kHold:
+      return "hold";
+    case Mode::kRigid:
+      return "rigid";
+    case Mode::kSkeletonRigid:
+      break;
+  }
+  return "skeleton-rigid";
+}
+
+void FillPredictor::ResetMarker(int marker) {
   last_[static_cast<std::size_t>(marker)] = {};
   context_.ForgetMarker(marker);
 }
 
-void RigidFillPredictor::Step(const MarkerFrame& in, std::span<MarkerEstimate> out) {
+bool FillPredictor::Transfer(int m, Eigen::Vector3d* p, MarkerState* state) const {
+  if (mode_ == Mode::kHold) return false;
+  double sigma = 0.0;
+  if (mode_ == Mode::kSkeletonRigid && context_.MeasuredNeighbours(m) < 2 &&
+      context_.SkeletonTransfer(m, p)) {
+    *state = MarkerState::kSkeleton;
+    return true;
+  }
+  *state = MarkerState::kRigid;
+  return context_.RigidTransfer(m, p, &sigma) || context_.PartialRigidTransfer(m, p);
+}
+
+void FillPredictor::Step(const MarkerFrame& in, std::span<MarkerEstimate> out) {
   context_.BeginFrame(in, counters_);
   for (int m = 0; m < context_.size(); ++m) {
     MarkerEstimate& last = last_[static_cast<std::size_t>(m)];
+    Eigen::Vector3d p;
+    MarkerState state = MarkerState::kRigid;
     if (context_.measured(m)) {
       last = {context_.input(m).p_WM, MarkerState::kMeasured};
     } else if (last.state != MarkerState::kUnknown) {
-      Eigen::Vector3d p;
-      double sigma = 0.0;
-      if (skeleton_ && context_.MeasuredNeighbours(m) < 2 && context_.SkeletonTransfer(m, &p)) {
-        last = {p, MarkerState::kSkeleton};
-      } else if (context_.RigidTransfer(m, &p, &sigma)) {
-        last = {p, MarkerState::kRigid};
-      } else if (context_.PartialRigidTransfer(m, &p)) {
-        last = {p, MarkerState::kRigid};
+      if (Transfer(m, &p, &state)) {
+        last = {p, state};
       } else {
-        last.state = context_.seconds_since_measured(m) > options_.lost_after_s ? MarkerState::kLost
-                                                                                 : MarkerState::kExtrapolated;
+        last.state = context_.seconds_since_measured(m) > options_.lost_after_s
+                         ? MarkerState::kLost
+                         : MarkerState::kExtrapolated;
       }
     }
     out[static_cast<std::size_t>(m)] = last;

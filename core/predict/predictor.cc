@@ -59,11 +59,12 @@ std::unique_ptr<MarkerPredictor> MakePredictor(std::string_view name, const Mark
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("predictor options: " + why);
   if (name == "ukf") return std::make_unique<internal::UkfPredictor>(markers, options);
-  if (name == "hold") return std::make_unique<internal::HoldPredictor>(markers, options);
+  using Fill = internal::FillPredictor;
+  if (name == "hold") return std::make_unique<Fill>(markers, options, Fill::Mode::kHold);
   if (name == "cv") return std::make_unique<internal::ConstantVelocityPredictor>(markers, options);
-  if (name == "rigid") return std::make_unique<internal::RigidFillPredictor>(markers, options, false);
+  if (name == "rigid") return std::make_unique<Fill>(markers, options, Fill::Mode::kRigid);
   if (name == "skeleton-rigid") {
-    return std::make_unique<internal::RigidFillPredictor>(markers, options, true);
+    return std::make_unique<Fill>(markers, options, Fill::Mode::kSkeletonRigid);
   }
   std::string list;
   for (auto n : kNames) list += (list.empty() ? "" : ", ") + std::string(n);

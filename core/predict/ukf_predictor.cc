@@ -6,7 +6,7 @@
 namespace skel::predict::internal {
 
 UkfPredictor::UkfPredictor(const MarkerSet& markers, const PredictorOptions& options)
-    : options_(options), context_(markers, options) {
+    : ContextPredictor(markers, options) {
   MarkerFilter::Options filter = options.filter;
   filter.lost_after_s = options.lost_after_s;
   filters_.assign(markers.markers().size(), MarkerFilter(filter));

@@ -185,7 +185,9 @@ void BM_SingleMarkerPosition(benchmark::State& state) {
 }
 
 // Predict alone and Update alone (a measured position), on one converged marker.
-void BM_SingleMarkerPredictOnly(benchmark::State& state) {
+
+// A filter that has tracked a 300 mm circle at 6 rad/s for two seconds.
+MarkerFilter ConvergedOnACircle() {
   MarkerFilter filter;
   filter.Initialize(Eigen::Vector3d::Zero(), 1.0);
   for (int k = 1; k < 240; ++k) {
@@ -195,6 +197,11 @@ void BM_SingleMarkerPredictOnly(benchmark::State& state) {
     filter.Predict(kDt);
     filter.Update(m);
   }
+  return filter;
+}
+
+void BM_SingleMarkerPredictOnly(benchmark::State& state) {
+  MarkerFilter filter = ConvergedOnACircle();
   const StateVector x = filter.state();
   const StateCovariance P = filter.covariance();
   for (auto _ : state) {
@@ -204,15 +211,7 @@ void BM_SingleMarkerPredictOnly(benchmark::State& state) {
 }
 
 void BM_SingleMarkerUpdateOnly(benchmark::State& state) {
-  MarkerFilter filter;
-  filter.Initialize(Eigen::Vector3d::Zero(), 1.0);
-  for (int k = 1; k < 240; ++k) {
-    const double t = k * kDt;
-    Measurement m;
-    m.SetPosition(Eigen::Vector3d(300.0 * std::cos(6.0 * t), 300.0 * std::sin(6.0 * t), 0.0), 1.0);
-    filter.Predict(kDt);
-    filter.Update(m);
-  }
+  MarkerFilter filter = ConvergedOnACircle();
   filter.Predict(kDt);
   const StateVector x = filter.state();
   const StateCovariance P = filter.covariance();
@@ -226,15 +225,7 @@ void BM_SingleMarkerUpdateOnly(benchmark::State& state) {
 
 // Update alone with a rigid-transfer position and two distances (5 rows, the general path).
 void BM_SingleMarkerUpdateConstraintsOnly(benchmark::State& state) {
-  MarkerFilter filter;
-  filter.Initialize(Eigen::Vector3d::Zero(), 1.0);
-  for (int k = 1; k < 240; ++k) {
-    const double t = k * kDt;
-    Measurement m;
-    m.SetPosition(Eigen::Vector3d(300.0 * std::cos(6.0 * t), 300.0 * std::sin(6.0 * t), 0.0), 1.0);
-    filter.Predict(kDt);
-    filter.Update(m);
-  }
+  MarkerFilter filter = ConvergedOnACircle();
   filter.Predict(kDt);
   const StateVector x = filter.state();
   const StateCovariance P = filter.covariance();

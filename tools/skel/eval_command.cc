@@ -16,11 +16,11 @@
 #include "core/eval/gap_injection.h"
 #include "core/eval/offline_fill.h"
 #include "core/io/c3d.h"
-#include "core/predict/predictor_settings.h"
 #include "core/solver/solver.h"
 #include "daemon/config/markerset_loader.h"
 #include "tools/skel/commands.h"
 #include "tools/skel/json_writer.h"
+#include "tools/skel/predictor_flags.h"
 #include "tools/skel/progress.h"
 
 namespace skel::tools {
@@ -142,7 +142,7 @@ void Run(EvalOptions o) {
       SolverOptions options;
       options.predictor = name;
       options.prediction.rate_hz = rec.rate_hz;
-      for (const auto& setting : o.settings) predict::ApplySetting(options.prediction, setting);
+      ApplyPredictorSettings(o.settings, options.prediction);
       Solver solver(markers, options);
       const bool timed = name == o.predictors.front();
       for (int f = 0; f < rec.frame_count; ++f) {
@@ -248,13 +248,7 @@ void RegisterEval(CLI::App& app) {
   cmd->add_option("--predictors", o->predictors, "Predictors to compare (default: all, solver first)")
       ->check(CLI::IsMember(names))
       ->delimiter(',');
-  cmd->add_option("--set", o->settings,
-                  "Predictor option NAME=VALUE (repeatable), e.g. filter.acceleration_psd=3e7; "
-                  "--list-settings shows them");
-  cmd->add_flag_callback("--list-settings", [] {
-    for (const auto& s : predict::ListSettings({})) std::printf("%s\n", s.c_str());
-    throw CLI::Success();
-  }, "List the predictor options and their defaults, then exit");
+  AddPredictorSettingFlags(cmd, &o->settings);
   cmd->callback([o] { Run(*o); });
 }
 

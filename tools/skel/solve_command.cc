@@ -11,10 +11,10 @@
 
 #include "core/io/c3d.h"
 #include "core/io/marker_csv.h"
-#include "core/predict/predictor_settings.h"
 #include "core/solver/solver.h"
 #include "daemon/config/markerset_loader.h"
 #include "tools/skel/commands.h"
+#include "tools/skel/predictor_flags.h"
 #include "tools/skel/progress.h"
 
 namespace skel::tools {
@@ -58,7 +58,7 @@ void Run(const SolveOptions& o) {
   SolverOptions options;
   options.predictor = o.predictor;
   options.prediction.rate_hz = rec.rate_hz;
-  for (const auto& setting : o.settings) predict::ApplySetting(options.prediction, setting);
+  ApplyPredictorSettings(o.settings, options.prediction);
   Solver solver(markers, options);
 
   std::unique_ptr<std::FILE, FileCloser> csv(std::fopen(o.markers_out.c_str(), "w"));
@@ -148,13 +148,7 @@ void RegisterSolve(CLI::App& app) {
   cmd->add_option("--predictor", o->predictor, "Marker predictor")
       ->check(CLI::IsMember(names))
       ->capture_default_str();
-  cmd->add_option("--set", o->settings,
-                  "Predictor option NAME=VALUE (repeatable), e.g. filter.acceleration_psd=3e7; "
-                  "--list-settings shows them");
-  cmd->add_flag_callback("--list-settings", [] {
-    for (const auto& s : predict::ListSettings({})) std::printf("%s\n", s.c_str());
-    throw CLI::Success();
-  }, "List the predictor options and their defaults, then exit");
+  AddPredictorSettingFlags(cmd, &o->settings);
   cmd->callback([o] { Run(*o); });
 }
 

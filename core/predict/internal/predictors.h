@@ -9,48 +9,42 @@
 
 namespace skel::predict::internal {
 
+// What every predictor holds: its options and the shared per-frame context.
+class ContextPredictor : public MarkerPredictor {
+ public:
+  ContextPredictor(const MarkerSet& markers, const PredictorOptions& options)
+      : options_(options), context_(markers, options) {}
+  [[nodiscard]] int marker_count() const override { return context_.size(); }
+
+ protected:
+  PredictorOptions options_;
+  MarkerContext context_;
+};
+
 // DESIGN 3.1: one VTM UKF per marker, fed in order of preference by the measured position, a
-// rigid transfer from 3+ measured neighbours, distance constraints to 1-2 measured neighbours,
-// a single-camera ray, and (the whole segment hidden) a prior from the nearest tracked segment.
-class UkfPredictor final : public MarkerPredictor {
+// rigid transfer from 3+ measured neighbours, distance constraints to 1-3 measured neighbours
+// with loose rigid priors, a single-camera ray, and (the whole segment hidden) a prior from the
+// nearest tracked segment.
+class UkfPredictor final : public ContextPredictor {
  public:
   UkfPredictor(const MarkerSet& markers, const PredictorOptions& options);
   [[nodiscard]] const char* name() const override { return "ukf"; }
   void Step(const MarkerFrame& in, std::span<MarkerEstimate> out) override;
   void ResetMarker(int marker) override;
-  [[nodiscard]] int marker_count() const override { return context_.size(); }
 
  private:
   MarkerEstimate StepMarker(int m);
 
-  PredictorOptions options_;
-  MarkerContext context_;
   std::vector<MarkerFilter> filters_;
 };
 
-// Hold the last known value.
-class HoldPredictor final : public MarkerPredictor {
- public:
-  HoldPredictor(const MarkerSet& markers, const PredictorOptions& options);
-  [[nodiscard]] const char* name() const override { return "hold"; }
-  void Step(const MarkerFrame& in, std::span<MarkerEstimate> out) override;
-  void ResetMarker(int marker) override;
-  [[nodiscard]] int marker_count() const override { return context_.size(); }
-
- private:
-  PredictorOptions options_;
-  MarkerContext context_;
-  std::vector<MarkerEstimate> last_;
-};
-
 // A constant-velocity Kalman filter per marker and axis, on the marker's own measurements only.
-class ConstantVelocityPredictor final : public MarkerPredictor {
+class ConstantVelocityPredictor final : public ContextPredictor {
  public:
   ConstantVelocityPredictor(const MarkerSet& markers, const PredictorOptions& options);
   [[nodiscard]] const char* name() const override { return "cv"; }
   void Step(const MarkerFrame& in, std::span<MarkerEstimate> out) override;
   void ResetMarker(int marker) override;
-  [[nodiscard]] int marker_count() const override { return context_.size(); }
 
  private:
   struct Axis {
@@ -61,26 +55,25 @@ class ConstantVelocityPredictor final : public MarkerPredictor {
     bool initialized = false;
     Axis axis[3];
   };
-  PredictorOptions options_;
-  MarkerContext context_;
   std::vector<Track> tracks_;
 };
 
-// Rigid-body fill: Horn from 3+ measured markers of the segment, else the smallest rotation from
-// 2, else the translation of 1; `skeleton` adds: a segment with fewer than 2 measured markers
-// moves rigidly with the nearest segment of the tree that has 3+.
-class RigidFillPredictor final : public MarkerPredictor {
+// Fills without a motion model. kHold: the last known value. kRigid: Horn from 3+ measured
+// markers of the segment, else the smallest rotation from 2, else the translation of 1.
+// kSkeletonRigid: as kRigid, but a segment with fewer than 2 measured markers moves rigidly with
+// the nearest segment of the tree that has 3+.
+class FillPredictor final : public ContextPredictor {
  public:
-  RigidFillPredictor(const MarkerSet& markers, const PredictorOptions& options, bool skeleton);
-  [[nodiscard]] const char* name() const override { return skeleton_ ? "skeleton-rigid" : "rigid"; }
+  enum class Mode { kHold, kRigid, kSkeletonRigid };
+  FillPredictor(const MarkerSet& markers, const PredictorOptions& options, Mode mode);
+  [[nodiscard]] const char* name() const override;
   void Step(const MarkerFrame& in, std::span<MarkerEstimate> out) override;
   void ResetMarker(int marker) override;
-  [[nodiscard]] int marker_count() const override { return context_.size(); }
 
  private:
-  PredictorOptions options_;
-  MarkerContext context_;
-  bool skeleton_;
+  bool Transfer(int m, Eigen::Vector3d* p, MarkerState* state) const;
+
+  Mode mode_;
   std::vector<MarkerEstimate> last_;
 };
 
