@@ -43,9 +43,12 @@ class FrameAssembler {
                : -1;
   }
   // The id a marker is sent with.
-  [[nodiscard]] int IdOf(int marker) const { return id_of_marker_[static_cast<std::size_t>(marker)]; }
+  [[nodiscard]] int IdOf(int marker) const {
+    return id_of_marker_[static_cast<std::size_t>(marker)];
+  }
 
-  void Assemble(std::int64_t frame, double time_s, std::span<const TaggedMarker> in, MarkerFrame& out);
+  void Assemble(std::int64_t frame, double time_s, std::span<const TaggedMarker> in,
+                MarkerFrame& out);
   [[nodiscard]] const AssemblyCounters& counters() const { return counters_; }
 
  private:

@@ -61,8 +61,8 @@ struct C3dParameter {
 // The 3D points of a recording, in millimetres.
 struct PointRecording {
   double rate_hz = 0.0;
-  int first_frame = 1;  // the file's number of the first frame (header or TRIAL group)
-  std::vector<std::string> labels;        // as stored, possibly with a "Subject:" prefix
+  int first_frame = 1;              // the file's number of the first frame (header or TRIAL group)
+  std::vector<std::string> labels;  // as stored, possibly with a "Subject:" prefix
   std::vector<std::string> descriptions;  // may be empty
   int frame_count = 0;
   // Frame-major: xyz[(frame * point_count + point) * 3 + axis], millimetres.
@@ -89,9 +89,9 @@ struct PointRecording {
 struct C3dFile {
   std::string path;
   C3dProcessor processor = C3dProcessor::kIntel;
-  bool float_data = true;    // POINT:SCALE < 0
-  float point_scale = -1.0;  // as stored (negative for float data)
-  std::string units;         // POINT:UNITS as stored ("mm" when absent)
+  bool float_data = true;            // POINT:SCALE < 0
+  float point_scale = -1.0;          // as stored (negative for float data)
+  std::string units;                 // POINT:UNITS as stored ("mm" when absent)
   int analog_samples_per_frame = 0;  // total analog values stored after each frame's points
   double analog_rate_hz = 0.0;
   std::vector<C3dParameter> parameters;
@@ -126,8 +126,8 @@ void WriteC3d(const std::string& path, const PointRecording& points,
 std::string_view StripSubjectPrefix(std::string_view label);
 
 // The labels of a recording without their subject prefix: a "Subject:" prefix is removed from
-// each label, and a prefix of three or more characters and '_' that every labelled point shares (OptiTrack writes
-// "Skeleton_Hip1") is removed from all of them. Unlabelled points stay empty.
+// each label, and a prefix of three or more characters and '_' that every labelled point shares
+// (OptiTrack writes "Skeleton_Hip1") is removed from all of them. Unlabelled points stay empty.
 std::vector<std::string> SubjectFreeLabels(const std::vector<std::string>& labels);
 
 }  // namespace skel::io

@@ -151,8 +151,8 @@ std::vector<C3dParameter> ParseParameters(const ByteReader& r, std::size_t secti
     if (description_pos < end) {
       const std::size_t length =
           std::min<std::size_t>(r.U8(description_pos), end - description_pos - 1);
-      description = Trim(
-          std::string(reinterpret_cast<const char*>(r.data()) + description_pos + 1, length));
+      description =
+          Trim(std::string(reinterpret_cast<const char*>(r.data()) + description_pos + 1, length));
     }
     if (group_id < 0) {
       groups[-group_id] = {name, description};
@@ -225,14 +225,13 @@ double UnitsToMillimetres(const ByteReader& r, const std::string& units) {
   r.Fail("POINT:UNITS is '" + Printable(units) + "'; this reader knows mm, cm and m");
 }
 
-void DecodePoints(const ByteReader& r, std::size_t data_offset, C3dFile& file,
-                  double to_mm) {
+void DecodePoints(const ByteReader& r, std::size_t data_offset, C3dFile& file, double to_mm) {
   PointRecording& rec = file.points;
   const int points = rec.point_count();
   const std::size_t sample_bytes = file.float_data ? 4 : 2;
-  const std::size_t frame_bytes =
-      (static_cast<std::size_t>(points) * 4 + static_cast<std::size_t>(file.analog_samples_per_frame)) *
-      sample_bytes;
+  const std::size_t frame_bytes = (static_cast<std::size_t>(points) * 4 +
+                                   static_cast<std::size_t>(file.analog_samples_per_frame)) *
+                                  sample_bytes;
   const auto scale = static_cast<double>(file.point_scale);
   const double residual_scale = std::fabs(scale) * to_mm;
   for (int f = 0; f < rec.frame_count; ++f) {
@@ -411,8 +410,8 @@ C3dFile ParseC3d(std::span<const std::uint8_t> bytes, const std::string& name) {
   const std::size_t data_offset = static_cast<std::size_t>(data_start - 1) * kBlock;
   if (data_offset <= section) {
     r.Fail("DATA_START (block " + std::to_string(data_start) +
-           ") does not come after the parameter section (block " +
-           std::to_string(parameter_block) + ")");
+           ") does not come after the parameter section (block " + std::to_string(parameter_block) +
+           ")");
   }
   const std::uint64_t sample_bytes = file.float_data ? 4 : 2;
   const std::uint64_t frame_bytes =
@@ -421,7 +420,8 @@ C3dFile ParseC3d(std::span<const std::uint8_t> bytes, const std::string& name) {
   const std::uint64_t available = bytes.size() > data_offset ? bytes.size() - data_offset : 0;
   if (frame_bytes == 0 && frames > 0 && point_count == 0) {
     // No points and no analog data: nothing to read, whatever the frame count says.
-  } else if (static_cast<std::uint64_t>(frames) > available / std::max<std::uint64_t>(frame_bytes, 1)) {
+  } else if (static_cast<std::uint64_t>(frames) >
+             available / std::max<std::uint64_t>(frame_bytes, 1)) {
     r.Fail("truncated: " + std::to_string(frames) + " frames of " + std::to_string(frame_bytes) +
            " bytes need " + std::to_string(static_cast<std::uint64_t>(frames) * frame_bytes) +
            " bytes from byte " + std::to_string(data_offset) + ", but only " +

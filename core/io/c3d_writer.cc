@@ -215,8 +215,8 @@ std::vector<std::uint8_t> EncodeC3d(const PointRecording& points, const C3dWrite
   out.I16(static_cast<std::int16_t>(static_cast<std::uint16_t>(n)));
   out.I16(0);  // analog values per frame
   out.I16(static_cast<std::int16_t>(std::min(points.first_frame, 65535)));
-  out.I16(static_cast<std::int16_t>(static_cast<std::uint16_t>(std::min<std::int64_t>(
-      std::max<std::int64_t>(last, 0), 65535))));
+  out.I16(static_cast<std::int16_t>(
+      static_cast<std::uint16_t>(std::min<std::int64_t>(std::max<std::int64_t>(last, 0), 65535))));
   out.I16(0);  // maximum interpolation gap
   out.F32(scale);
   out.I16(static_cast<std::int16_t>(data_start));
@@ -255,7 +255,8 @@ void WriteC3d(const std::string& path, const PointRecording& points,
   const std::vector<std::uint8_t> bytes = EncodeC3d(points, options);
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) throw C3dError(path + ": cannot open for writing");
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
   if (!out) throw C3dError(path + ": write failed");
 }
 

@@ -18,7 +18,8 @@ void MarkerCsvWriter::WriteRow(std::int64_t frame, double time_s,
     if (e.state == MarkerState::kUnknown) {
       std::fprintf(file_, ",,,,%s", ToString(e.state));
     } else {
-      std::fprintf(file_, ",%.3f,%.3f,%.3f,%s", e.p_WM.x(), e.p_WM.y(), e.p_WM.z(), ToString(e.state));
+      std::fprintf(file_, ",%.3f,%.3f,%.3f,%s", e.p_WM.x(), e.p_WM.y(), e.p_WM.z(),
+                   ToString(e.state));
     }
   }
   std::fputc('\n', file_);

@@ -113,8 +113,10 @@ MarkerSet MarkerSet::Build(const MarkerSetSpec& spec) {
     }
     const auto parent = set.FindSegment(js.parent);
     const auto child = set.FindSegment(js.child);
-    if (!parent) throw MarkerSetError(key + ".parent", "segment " + Quoted(js.parent) + " is not defined");
-    if (!child) throw MarkerSetError(key + ".child", "segment " + Quoted(js.child) + " is not defined");
+    if (!parent)
+      throw MarkerSetError(key + ".parent", "segment " + Quoted(js.parent) + " is not defined");
+    if (!child)
+      throw MarkerSetError(key + ".child", "segment " + Quoted(js.child) + " is not defined");
     parent_joint[static_cast<std::size_t>(*child)] = static_cast<int>(j);
     set.joints_.push_back({js.name, *parent, *child});
   }
@@ -155,10 +157,12 @@ std::optional<int> MarkerSet::FindJoint(std::string_view name) const {
 std::optional<int> MarkerSet::RootSegment() const {
   if (joints_.empty()) return std::nullopt;
   for (std::size_t s = 0; s < segments_.size(); ++s) {
-    const bool is_child = std::any_of(joints_.begin(), joints_.end(),
-                                      [&](const Joint& j) { return j.child == static_cast<int>(s); });
-    const bool is_parent = std::any_of(
-        joints_.begin(), joints_.end(), [&](const Joint& j) { return j.parent == static_cast<int>(s); });
+    const bool is_child = std::any_of(joints_.begin(), joints_.end(), [&](const Joint& j) {
+      return j.child == static_cast<int>(s);
+    });
+    const bool is_parent = std::any_of(joints_.begin(), joints_.end(), [&](const Joint& j) {
+      return j.parent == static_cast<int>(s);
+    });
     if (is_parent && !is_child) return static_cast<int>(s);
   }
   return std::nullopt;
@@ -172,7 +176,8 @@ MarkerBinding BindMarkers(const MarkerSet& set, const std::vector<std::string>& 
   binding.point_of_marker.assign(set.markers().size(), -1);
   for (std::size_t m = 0; m < set.markers().size(); ++m) {
     const MarkerKey& key = set.markers()[m];
-    const std::string wanted = key.id ? std::to_string(*key.id) : Lower(io::StripSubjectPrefix(key.label));
+    const std::string wanted =
+        key.id ? std::to_string(*key.id) : Lower(io::StripSubjectPrefix(key.label));
     auto it = std::find(stripped.begin(), stripped.end(), wanted);
     int point = it == stripped.end() ? -1 : static_cast<int>(it - stripped.begin());
     if (point < 0 && key.id && *key.id < static_cast<int>(point_labels.size())) point = *key.id;

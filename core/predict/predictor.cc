@@ -38,11 +38,14 @@ bool PredictorOptions::IsValid(std::string* why) const {
                Field("min_distance_samples", min_distance_samples, "must be >= 2")) &&
          Check(positive(partial_rigid_sigma_mm), why,
                Field("partial_rigid_sigma_mm", partial_rigid_sigma_mm, "must be > 0")) &&
-         Check(positive(shift_sigma_mm), why, Field("shift_sigma_mm", shift_sigma_mm, "must be > 0")) &&
+         Check(positive(shift_sigma_mm), why,
+               Field("shift_sigma_mm", shift_sigma_mm, "must be > 0")) &&
          Check(positive(skeleton_sigma_floor_mm), why,
                Field("skeleton_sigma_floor_mm", skeleton_sigma_floor_mm, "must be > 0")) &&
-         Check(std::isfinite(skeleton_sigma_growth_mm_per_s) && skeleton_sigma_growth_mm_per_s >= 0, why,
-               Field("skeleton_sigma_growth_mm_per_s", skeleton_sigma_growth_mm_per_s, "must be >= 0")) &&
+         Check(std::isfinite(skeleton_sigma_growth_mm_per_s) && skeleton_sigma_growth_mm_per_s >= 0,
+               why,
+               Field("skeleton_sigma_growth_mm_per_s", skeleton_sigma_growth_mm_per_s,
+                     "must be >= 0")) &&
          Check(positive(cv_acceleration_psd), why,
                Field("cv_acceleration_psd", cv_acceleration_psd, "must be > 0")) &&
          filter.IsValid(why);
@@ -68,7 +71,8 @@ std::unique_ptr<MarkerPredictor> MakePredictor(std::string_view name, const Mark
   }
   std::string list;
   for (auto n : kNames) list += (list.empty() ? "" : ", ") + std::string(n);
-  throw std::invalid_argument("unknown predictor '" + std::string(name) + "' (expected " + list + ")");
+  throw std::invalid_argument("unknown predictor '" + std::string(name) + "' (expected " + list +
+                              ")");
 }
 
 }  // namespace skel::predict

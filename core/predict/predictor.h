@@ -29,14 +29,14 @@
 namespace skel::predict {
 
 struct PredictorOptions {
-  double rate_hz = 120.0;               // nominal frame rate, used when frame times are unusable
-  double measurement_sigma_mm = 1.0;    // noise of a measured marker
-  double max_abs_coordinate_mm = 1e5;   // beyond this (100 m) a coordinate is absurd
-  double lost_after_s = 2.0;            // missing and unconstrained this long: "lost", held
+  double rate_hz = 120.0;              // nominal frame rate, used when frame times are unusable
+  double measurement_sigma_mm = 1.0;   // noise of a measured marker
+  double max_abs_coordinate_mm = 1e5;  // beyond this (100 m) a coordinate is absurd
+  double lost_after_s = 2.0;           // missing and unconstrained this long: "lost", held
   // Rigid transfer and distance constraints: sigma = sqrt(observed spread^2 + floor^2).
   double rigid_sigma_floor_mm = 2.0;
   double distance_sigma_floor_mm = 2.0;
-  int min_distance_samples = 10;        // frames with both markers measured before a d_ij is used
+  int min_distance_samples = 10;  // frames with both markers measured before a d_ij is used
   // With 1-2 measured neighbours, the partial rigid fill (smallest rotation from 2, shift from 1)
   // is fused as a loose position prior with these sigmas.
   double partial_rigid_sigma_mm = 15.0;
@@ -57,12 +57,12 @@ struct PredictorOptions {
 
 struct PredictorCounters {
   std::int64_t frames = 0;
-  std::int64_t invalid_samples = 0;    // flagged measured but NaN, infinite or absurd
-  std::int64_t rejected_frames = 0;    // wrong marker count; nothing fused
-  std::int64_t bad_frame_times = 0;    // time did not advance; nominal interval used
-  std::int64_t gated = 0;              // measurement parts rejected by the gate
-  std::int64_t reinitialised = 0;      // filters restarted after repeated gating
-  std::int64_t filter_resets = 0;      // filters that reset a broken covariance
+  std::int64_t invalid_samples = 0;  // flagged measured but NaN, infinite or absurd
+  std::int64_t rejected_frames = 0;  // wrong marker count; nothing fused
+  std::int64_t bad_frame_times = 0;  // time did not advance; nominal interval used
+  std::int64_t gated = 0;            // measurement parts rejected by the gate
+  std::int64_t reinitialised = 0;    // filters restarted after repeated gating
+  std::int64_t filter_resets = 0;    // filters that reset a broken covariance
 };
 
 class MarkerPredictor {

@@ -56,9 +56,11 @@ void ApplySetting(PredictorOptions& options, std::string_view setting) {
     double number = 0.0;
     const auto [end, error] = std::from_chars(value.data(), value.data() + value.size(), number);
     const bool is_bool = std::holds_alternative<bool MarkerFilter::Options::*>(s.field);
-    if (is_bool && (value == "true" || value == "false")) number = value == "true" ? 1.0 : 0.0;
+    if (is_bool && (value == "true" || value == "false"))
+      number = value == "true" ? 1.0 : 0.0;
     else if (error != std::errc() || end != value.data() + value.size()) {
-      throw std::invalid_argument("setting " + std::string(name) + ": '" + value + "' is not a number");
+      throw std::invalid_argument("setting " + std::string(name) + ": '" + value +
+                                  "' is not a number");
     }
     std::visit(
         [&](auto field) {
@@ -76,7 +78,8 @@ void ApplySetting(PredictorOptions& options, std::string_view setting) {
         s.field);
     return;
   }
-  throw std::invalid_argument("setting '" + std::string(name) + "' is unknown (skel solve --list-settings shows them)");
+  throw std::invalid_argument("setting '" + std::string(name) +
+                              "' is unknown (skel solve --list-settings shows them)");
 }
 
 std::vector<std::string> ListSettings(const PredictorOptions& options) {

@@ -59,14 +59,16 @@ MarkerEstimate UkfPredictor::StepMarker(int m) {
       double information = 0.0;
       Eigen::Vector3d weighted = Eigen::Vector3d::Zero();
       if (neighbours > 0 && context_.PartialRigidTransfer(m, &p)) {
-        const double s = neighbours >= 2 ? options_.partial_rigid_sigma_mm
-                                         : options_.shift_sigma_mm;
+        const double s =
+            neighbours >= 2 ? options_.partial_rigid_sigma_mm : options_.shift_sigma_mm;
         information += 1.0 / (s * s);
         weighted += p / (s * s);
       }
-      if (neighbours < options_.skeleton_prior_below_neighbours && context_.SkeletonTransfer(m, &p)) {
-        const double s = options_.skeleton_sigma_floor_mm +
-                         options_.skeleton_sigma_growth_mm_per_s * context_.seconds_since_measured(m);
+      if (neighbours < options_.skeleton_prior_below_neighbours &&
+          context_.SkeletonTransfer(m, &p)) {
+        const double s =
+            options_.skeleton_sigma_floor_mm +
+            options_.skeleton_sigma_growth_mm_per_s * context_.seconds_since_measured(m);
         information += 1.0 / (s * s);
         weighted += p / (s * s);
         constrained = MarkerState::kSkeleton;
@@ -94,7 +96,8 @@ MarkerEstimate UkfPredictor::StepMarker(int m) {
     // A gated position is a spike or a swap; if it persists the filter takes it as a real move
     // and re-initialises there (Options::reinitialize_after_gated_s).
     counters_.reinitialised += s.reinitialized ? 1 : 0;
-    if (s.position == Fusion::kFused || s.reinitialized) return {input.p_WM, MarkerState::kMeasured};
+    if (s.position == Fusion::kFused || s.reinitialized)
+      return {input.p_WM, MarkerState::kMeasured};
     return {filter.position(), MarkerState::kExtrapolated};
   }
   if (!s.fused()) {
@@ -103,7 +106,8 @@ MarkerEstimate UkfPredictor::StepMarker(int m) {
   if (constrained == MarkerState::kDistance || constrained == MarkerState::kRigid ||
       constrained == MarkerState::kSkeleton) {
     const bool position_used = s.position == Fusion::kFused;
-    if (!position_used && !distance_used) constrained = s.ray == Fusion::kFused ? MarkerState::kRay : MarkerState::kExtrapolated;
+    if (!position_used && !distance_used)
+      constrained = s.ray == Fusion::kFused ? MarkerState::kRay : MarkerState::kExtrapolated;
   }
   return {filter.position(), constrained};
 }

@@ -56,15 +56,16 @@ Shape ShapeOf(std::string_view segment) {
 // Forward kinematics of the standard skeleton at time t (seconds), indexed like kSegmentNames.
 std::array<Pose, 15> PerformerPose(double t) {
   const double gait = 2.0 * std::numbers::pi * 0.9 * t;  // 0.9 strides per second
-  const double heading = 0.12 * t;                         // a wide circle
+  const double heading = 0.12 * t;                       // a wide circle
   const double kick = Bump(t, 4.0, 0.8);
   const double crouch = Bump(t, 6.5, 2.0);
   std::array<Pose, 15> X;
   auto& pelvis = X[2];
   pelvis.R = Rz(heading);
   const double radius = 1.2 / 0.12;  // m: speed / turn rate
-  pelvis.p = Vector3d(1000.0 * radius * std::sin(heading), 1000.0 * radius * (1 - std::cos(heading)),
-                      960.0 + 20.0 * std::cos(2 * gait) - 280.0 * crouch);
+  pelvis.p =
+      Vector3d(1000.0 * radius * std::sin(heading), 1000.0 * radius * (1 - std::cos(heading)),
+               960.0 + 20.0 * std::cos(2 * gait) - 280.0 * crouch);
   auto& chest = X[1];
   chest.R = pelvis.R * Ry((8.0 + 25.0 * crouch) * kDeg) * Rz(6.0 * kDeg * std::sin(gait));
   chest.p = pelvis.p + pelvis.R * Vector3d(0, 0, 100);
@@ -84,11 +85,11 @@ std::array<Pose, 15> PerformerPose(double t) {
     X[upper_arm + 2].p = X[upper_arm + 1].p + X[upper_arm + 1].R * Vector3d(0, 0, -260.0);
 
     const int thigh = side == 0 ? 9 : 12;
-    const double hip = 25.0 * kDeg * std::sin(gait + phase) + (side == 0 ? 75.0 * kDeg * kick : 0.0) +
-                       70.0 * kDeg * crouch;
-    const double knee = (8.0 + 35.0 * std::max(0.0, std::sin(gait + phase + 0.5 * std::numbers::pi))) *
-                            kDeg +
-                        110.0 * kDeg * crouch;
+    const double hip = 25.0 * kDeg * std::sin(gait + phase) +
+                       (side == 0 ? 75.0 * kDeg * kick : 0.0) + 70.0 * kDeg * crouch;
+    const double knee =
+        (8.0 + 35.0 * std::max(0.0, std::sin(gait + phase + 0.5 * std::numbers::pi))) * kDeg +
+        110.0 * kDeg * crouch;
     X[thigh].R = pelvis.R * Ry(-hip) * Rx(s * 3.0 * kDeg);
     X[thigh].p = pelvis.p + pelvis.R * Vector3d(0, s * 90.0, -60.0);
     X[thigh + 1].R = X[thigh].R * Ry(knee);
@@ -147,7 +148,8 @@ io::PointRecording MakeProceduralPerformer(const MarkerSet& markers,
         std::find(members.begin(), members.end(), static_cast<int>(m)) - members.begin());
     const double count = static_cast<double>(members.size());
     // Spread along the axis and around it, far from the joint and from each other.
-    const double along = owners.size() == 2 ? 0.0 : (0.25 + 0.55 * (rank + 0.5) / count + jitter(rng) * 0.3);
+    const double along =
+        owners.size() == 2 ? 0.0 : (0.25 + 0.55 * (rank + 0.5) / count + jitter(rng) * 0.3);
     const double angle = 2.0 * std::numbers::pi * (rank + 0.5) / count + jitter(rng);
     offset[m] = along * shape.length * shape.axis +
                 shape.radius * (std::cos(angle) * u + std::sin(angle) * v);
@@ -158,7 +160,8 @@ io::PointRecording MakeProceduralPerformer(const MarkerSet& markers,
   std::vector<std::size_t> order(keys.size());
   for (std::size_t m = 0; m < keys.size(); ++m) order[m] = m;
   if (std::all_of(keys.begin(), keys.end(), [](const MarkerKey& k) { return k.id.has_value(); })) {
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return *keys[a].id < *keys[b].id; });
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return *keys[a].id < *keys[b].id; });
   }
   io::PointRecording rec;
   rec.rate_hz = options.fps;
@@ -188,7 +191,8 @@ io::PointRecording MakeProceduralPerformer(const MarkerSet& markers,
       const int s = start(rng);
       const int e = std::min(frames, s + static_cast<int>(length(rng) * options.fps));
       for (int f = s; f < e; ++f) {
-        rec.residual[static_cast<std::size_t>(f) * keys.size() + static_cast<std::size_t>(m)] = -1.0F;
+        rec.residual[static_cast<std::size_t>(f) * keys.size() + static_cast<std::size_t>(m)] =
+            -1.0F;
         float* out = rec.position(f, m);
         out[0] = out[1] = out[2] = 0.0F;
       }

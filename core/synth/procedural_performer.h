@@ -15,8 +15,8 @@ namespace skel::synth {
 struct ProceduralOptions {
   double seconds = 10.0;
   double fps = 120.0;
-  double noise_mm = 0.5;    // standard deviation of the measurement noise per axis
-  int gaps = 20;            // occlusion gaps of single markers (0.1 - 1 s, after the first 1 s)
+  double noise_mm = 0.5;  // standard deviation of the measurement noise per axis
+  int gaps = 20;          // occlusion gaps of single markers (0.1 - 1 s, after the first 1 s)
   std::uint64_t seed = 1;
 };
 

@@ -1,8 +1,9 @@
 #include "daemon/config/markerset_loader.h"
 
+#include <toml++/toml.h>
+
 #include <fstream>
 #include <sstream>
-#include <toml++/toml.h>
 
 namespace skel::config {
 namespace {
@@ -83,12 +84,14 @@ MarkerSetSpec ReadSpec(const toml::table& root, const std::string& source) {
       const toml::node& node = markers[m];
       if (node.is_integer()) {
         const auto id = node.as_integer()->get();
-        if (id < 0 || id > 1000000) Fail(source, mkey, "marker id " + std::to_string(id) + " is out of range 0..1000000");
+        if (id < 0 || id > 1000000)
+          Fail(source, mkey, "marker id " + std::to_string(id) + " is out of range 0..1000000");
         seg.markers.push_back({static_cast<int>(id), {}});
       } else if (node.is_string()) {
         seg.markers.push_back({std::nullopt, node.as_string()->get()});
       } else {
-        Fail(source, mkey, "a marker is a label (string) or an id (integer), not " + TypeName(node));
+        Fail(source, mkey,
+             "a marker is a label (string) or an id (integer), not " + TypeName(node));
       }
     }
     spec.segments.push_back(std::move(seg));

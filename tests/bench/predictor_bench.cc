@@ -25,7 +25,8 @@ void BM_PredictFrame(benchmark::State& state, const char* predictor) {
   const io::PointRecording rec = synth::MakeProceduralPerformer(suit, o);
   const MarkerBinding binding = BindMarkers(suit, rec.labels);
   std::vector<MarkerFrame> frames(static_cast<std::size_t>(rec.frame_count));
-  for (int f = 0; f < rec.frame_count; ++f) FillMarkerFrame(rec, binding, f, frames[static_cast<std::size_t>(f)]);
+  for (int f = 0; f < rec.frame_count; ++f)
+    FillMarkerFrame(rec, binding, f, frames[static_cast<std::size_t>(f)]);
   SolverOptions options;
   options.predictor = predictor;
   Solver solver(suit, options);
@@ -36,7 +37,8 @@ void BM_PredictFrame(benchmark::State& state, const char* predictor) {
     const auto t0 = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(solver.Step(frames[f]));
     const auto t1 = std::chrono::steady_clock::now();
-    if (ns.size() < ns.capacity()) ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count());
+    if (ns.size() < ns.capacity())
+      ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count());
     if (++f == frames.size()) {
       f = 0;
       solver.Reset();
@@ -45,7 +47,8 @@ void BM_PredictFrame(benchmark::State& state, const char* predictor) {
   std::sort(ns.begin(), ns.end());
   if (!ns.empty()) {
     state.counters["median_us"] = ns[ns.size() / 2] / 1000.0;
-    state.counters["p99_us"] = ns[static_cast<std::size_t>(0.99 * static_cast<double>(ns.size() - 1))] / 1000.0;
+    state.counters["p99_us"] =
+        ns[static_cast<std::size_t>(0.99 * static_cast<double>(ns.size() - 1))] / 1000.0;
     state.counters["max_us"] = ns.back() / 1000.0;
   }
   state.counters["markers"] = static_cast<double>(suit.markers().size());

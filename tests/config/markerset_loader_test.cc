@@ -32,7 +32,8 @@ void ExpectStandardSkeleton(const MarkerSet& set) {
   for (std::size_t j = 0; j < kStandardJoints.size(); ++j) {
     const Joint& joint = set.joints()[j];
     EXPECT_EQ(joint.name, kStandardJoints[j].name);  // in the report's order J1..J14
-    EXPECT_EQ(set.segments()[static_cast<std::size_t>(joint.parent)].name, kStandardJoints[j].parent);
+    EXPECT_EQ(set.segments()[static_cast<std::size_t>(joint.parent)].name,
+              kStandardJoints[j].parent);
     EXPECT_EQ(set.segments()[static_cast<std::size_t>(joint.child)].name, kStandardJoints[j].child);
   }
   EXPECT_EQ(set.segments()[static_cast<std::size_t>(*set.RootSegment())].name, "pelvis");
@@ -45,11 +46,11 @@ TEST(ShippedMarkerSets, PhaseSpace47IsTheReportsSuit) {
   ASSERT_EQ(set.markers().size(), 47U);
   // DESIGN section 4's table.
   const std::vector<std::pair<const char*, std::vector<int>>> table = {
-      {"head", {0, 1, 2, 3}},          {"chest", {4, 5, 6, 7}},         {"pelvis", {8, 9, 46}},
-      {"r_upper_arm", {10, 11, 12}},   {"r_lower_arm", {13, 14, 15}},   {"r_hand", {16, 17, 18}},
-      {"l_upper_arm", {19, 20, 21}},   {"l_lower_arm", {22, 23, 24}},   {"l_hand", {25, 26, 27}},
-      {"r_upper_leg", {28, 29, 30}},   {"r_lower_leg", {31, 32, 33}},   {"r_foot", {34, 35, 36}},
-      {"l_upper_leg", {37, 38, 39}},   {"l_lower_leg", {40, 41, 42}},   {"l_foot", {43, 44, 45}}};
+      {"head", {0, 1, 2, 3}},        {"chest", {4, 5, 6, 7}},       {"pelvis", {8, 9, 46}},
+      {"r_upper_arm", {10, 11, 12}}, {"r_lower_arm", {13, 14, 15}}, {"r_hand", {16, 17, 18}},
+      {"l_upper_arm", {19, 20, 21}}, {"l_lower_arm", {22, 23, 24}}, {"l_hand", {25, 26, 27}},
+      {"r_upper_leg", {28, 29, 30}}, {"r_lower_leg", {31, 32, 33}}, {"r_foot", {34, 35, 36}},
+      {"l_upper_leg", {37, 38, 39}}, {"l_lower_leg", {40, 41, 42}}, {"l_foot", {43, 44, 45}}};
   for (const auto& [segment, ids] : table) {
     const Segment& seg = set.segments()[static_cast<std::size_t>(*set.FindSegment(segment))];
     std::vector<int> got;
@@ -63,7 +64,8 @@ TEST(ShippedMarkerSets, Cmu41BindsEveryMarkerOfTheRealRecordings) {
   EXPECT_EQ(set.name(), "cmu-41");
   ExpectStandardSkeleton(set);
   EXPECT_EQ(set.markers().size(), 41U);
-  EXPECT_EQ(set.segments()[static_cast<std::size_t>(*set.FindSegment("r_upper_leg"))].markers.size(), 2U);
+  EXPECT_EQ(
+      set.segments()[static_cast<std::size_t>(*set.FindSegment("r_upper_leg"))].markers.size(), 2U);
   // Label orders of 85_12 and of HDM05 (with the three unlabelled duplicates first), from
   // ../shared/data/mocap/SOURCES.md.
   const std::string cmu =
@@ -81,7 +83,8 @@ TEST(ShippedMarkerSets, Cmu41BindsEveryMarkerOfTheRealRecordings) {
     const MarkerBinding b = BindMarkers(set, labels);
     EXPECT_TRUE(b.unbound.empty()) << subject;
     for (std::size_t m = 0; m < set.markers().size(); ++m) {
-      EXPECT_EQ(labels[static_cast<std::size_t>(b.point_of_marker[m])], subject + set.markers()[m].label);
+      EXPECT_EQ(labels[static_cast<std::size_t>(b.point_of_marker[m])],
+                subject + set.markers()[m].label);
     }
   }
 }
@@ -98,8 +101,9 @@ TEST(MarkerSetLoader, StructuralErrorsNameTheKey) {
   EXPECT_EQ(Error("name = \"x\"\n" + seg), "");
   EXPECT_EQ(Error(seg), "test.toml: name: missing");
   EXPECT_EQ(Error("name = 3\n" + seg), "test.toml: name: must be a string, not integer");
-  EXPECT_EQ(Error("name = \"x\"\nsegment = 1\n" + seg),
-            "test.toml: segment: unknown key (expected name, version, description, segments, joints)");
+  EXPECT_EQ(
+      Error("name = \"x\"\nsegment = 1\n" + seg),
+      "test.toml: segment: unknown key (expected name, version, description, segments, joints)");
   EXPECT_EQ(Error("name = \"x\"\n"), "test.toml: segments: missing");
   EXPECT_EQ(Error("name = \"x\"\n[[segments]]\nname = \"head\"\nmarkers = [1, 2.5]\n"),
             "test.toml: segments[0].markers[1]: a marker is a label (string) or an id (integer), "

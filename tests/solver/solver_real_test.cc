@@ -87,7 +87,8 @@ TEST(SolverRecordings, RollingGapsAreBridgedWhereNeighboursRemain) {
       bool neighbour = false;
       for (int s : set.marker_segments()[m]) {
         for (int k : set.segments()[static_cast<std::size_t>(s)].markers) {
-          neighbour = neighbour || (k != static_cast<int>(m) && frame.markers[static_cast<std::size_t>(k)].measured);
+          neighbour = neighbour || (k != static_cast<int>(m) &&
+                                    frame.markers[static_cast<std::size_t>(k)].measured);
         }
       }
       if (seen[m] && neighbour) {
@@ -99,7 +100,8 @@ TEST(SolverRecordings, RollingGapsAreBridgedWhereNeighboursRemain) {
   }
   EXPECT_GT(bridged, 20000);  // SOURCES: 35,965 missing samples
   for (std::size_t s = 0; s < states.size(); ++s) {
-    if (states[s] > 0) std::printf("  %-12s %lld\n", ToString(static_cast<MarkerState>(s)), states[s]);
+    if (states[s] > 0)
+      std::printf("  %-12s %lld\n", ToString(static_cast<MarkerState>(s)), states[s]);
   }
 }
 

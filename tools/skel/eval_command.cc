@@ -50,13 +50,14 @@ struct Timing {
 Timing Summarise(std::vector<double> us) {
   if (us.empty()) return {};
   std::sort(us.begin(), us.end());
-  return {us[us.size() / 2], us[static_cast<std::size_t>(0.99 * static_cast<double>(us.size() - 1))],
-          us.back()};
+  return {us[us.size() / 2],
+          us[static_cast<std::size_t>(0.99 * static_cast<double>(us.size() - 1))], us.back()};
 }
 
 void PrintTable(const eval::ErrorStats& stats, const std::vector<std::string>& methods,
                 const char* title, double eval::ErrorSummary::*field) {
-  std::printf("\n%s (mm) over the hidden samples\n%-9s %-9s %8s", title, "kind", "length", "samples");
+  std::printf("\n%s (mm) over the hidden samples\n%-9s %-9s %8s", title, "kind", "length",
+              "samples");
   for (const auto& m : methods) std::printf(" %14s", m.c_str());
   std::printf("\n");
   for (const eval::ErrorRow& row : stats.Rows()) {
@@ -117,8 +118,8 @@ void Run(EvalOptions o) {
     for (auto n : predict::PredictorNames()) o.predictors.emplace_back(n);
   }
   std::printf("%s: %d frames at %g Hz; %zu gaps in %zu passes (%zu dropped), seed %llu\n",
-              o.in.c_str(), rec.frame_count, rec.rate_hz, static_cast<std::size_t>(plan.placed()), plan.passes.size(),
-              plan.dropped.size(), static_cast<unsigned long long>(o.seed));
+              o.in.c_str(), rec.frame_count, rec.rate_hz, static_cast<std::size_t>(plan.placed()),
+              plan.passes.size(), plan.dropped.size(), static_cast<unsigned long long>(o.seed));
   for (const auto& d : plan.dropped) std::printf("  dropped: %s\n", d.reason.c_str());
 
   eval::ErrorStats stats;
@@ -150,8 +151,9 @@ void Run(EvalOptions o) {
         const auto t0 = std::chrono::steady_clock::now();
         const SolvedFrame& out = solver.Step(frame);
         if (timed) {
-          ukf_us.push_back(std::chrono::duration<double, std::micro>(
-                               std::chrono::steady_clock::now() - t0).count());
+          ukf_us.push_back(
+              std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0)
+                  .count());
         }
         for (std::size_t m = 0; m < out.markers.size(); ++m) {
           const int point = binding.point_of_marker[m];
@@ -160,11 +162,12 @@ void Run(EvalOptions o) {
           const eval::Gap& gap = gaps[g];
           const float* truth = rec.position(f, point);
           const MarkerEstimate& e = out.markers[m];
-          const double error = e.state == MarkerState::kUnknown
-                                   ? std::nan("")
-                                   : (e.p_WM - Eigen::Vector3d(truth[0], truth[1], truth[2])).norm();
-          stats.Add(name, eval::ToString(gap.kind), eval::LengthBucketLabel(gap.length_frames, rec.rate_hz),
-                    error);
+          const double error =
+              e.state == MarkerState::kUnknown
+                  ? std::nan("")
+                  : (e.p_WM - Eigen::Vector3d(truth[0], truth[1], truth[2])).norm();
+          stats.Add(name, eval::ToString(gap.kind),
+                    eval::LengthBucketLabel(gap.length_frames, rec.rate_hz), error);
           gap_errors[g][method].sum2 += error * error;
           ++gap_errors[g][method].count;
         }
@@ -175,14 +178,17 @@ void Run(EvalOptions o) {
       const eval::Gap& gap = gaps[g];
       for (int point : gap.points) {
         for (auto method : {eval::FillMethod::kLinear, eval::FillMethod::kCubicSpline}) {
-          GapError& ge = gap_errors[g][o.predictors.size() + (method == eval::FillMethod::kLinear ? 0 : 1)];
-          const eval::FillResult fill =
-              eval::FillOffline(method, occluded.recording, point, gap.start_frame, gap.length_frames);
+          GapError& ge =
+              gap_errors[g][o.predictors.size() + (method == eval::FillMethod::kLinear ? 0 : 1)];
+          const eval::FillResult fill = eval::FillOffline(method, occluded.recording, point,
+                                                          gap.start_frame, gap.length_frames);
           for (int i = 0; i < gap.length_frames; ++i) {
             const float* truth = rec.position(gap.start_frame + i, point);
             const double error = (fill.positions[static_cast<std::size_t>(i)] -
-                                  Eigen::Vector3d(truth[0], truth[1], truth[2])).norm();
-            stats.Add(std::string("offline-") + std::string(eval::ToString(method)), eval::ToString(gap.kind),
+                                  Eigen::Vector3d(truth[0], truth[1], truth[2]))
+                                     .norm();
+            stats.Add(std::string("offline-") + std::string(eval::ToString(method)),
+                      eval::ToString(gap.kind),
                       eval::LengthBucketLabel(gap.length_frames, rec.rate_hz), error);
             ge.sum2 += error * error;
             ++ge.count;
@@ -194,16 +200,20 @@ void Run(EvalOptions o) {
   }
   progress.Done();
   if (o.per_gap) {
-    std::printf("\nRMSE per gap (mm)\n%-4s %-8s %-7s %6s %-28s", "pass", "kind", "start", "frames", "markers");
+    std::printf("\nRMSE per gap (mm)\n%-4s %-8s %-7s %6s %-28s", "pass", "kind", "start", "frames",
+                "markers");
     for (const auto& m : methods) std::printf(" %14s", m.c_str());
     std::printf("\n");
     for (std::size_t pass = 0; pass < plan.passes.size(); ++pass) {
       for (std::size_t g = 0; g < plan.passes[pass].size(); ++g) {
         const eval::Gap& gap = plan.passes[pass][g];
         std::string names;
-        for (int m : gap.markers) names += (names.empty() ? "" : ",") + markers.markers()[static_cast<std::size_t>(m)].ToString();
-        std::printf("%-4zu %-8s %-7d %6d %-28s", pass, std::string(eval::ToString(gap.kind)).c_str(),
-                    gap.start_frame, gap.length_frames, names.substr(0, 28).c_str());
+        for (int m : gap.markers)
+          names += (names.empty() ? "" : ",") +
+                   markers.markers()[static_cast<std::size_t>(m)].ToString();
+        std::printf("%-4zu %-8s %-7d %6d %-28s", pass,
+                    std::string(eval::ToString(gap.kind)).c_str(), gap.start_frame,
+                    gap.length_frames, names.substr(0, 28).c_str());
         for (const GapError& e : per_gap_errors[pass][g]) {
           std::printf(" %14.2f", e.count > 0 ? std::sqrt(e.sum2 / e.count) : std::nan(""));
         }
@@ -218,8 +228,8 @@ void Run(EvalOptions o) {
   PrintTable(stats, methods, "95th percentile", &eval::ErrorSummary::p95);
   const Timing timing = Summarise(ukf_us);
   std::printf("\n%s time per frame (%zu markers): median %.1f us, p99 %.1f us, max %.1f us\n",
-              o.predictors.front().c_str(), markers.markers().size(), timing.median_us, timing.p99_us,
-              timing.max_us);
+              o.predictors.front().c_str(), markers.markers().size(), timing.median_us,
+              timing.p99_us, timing.max_us);
   if (!o.json.empty()) WriteJson(o.json, o, stats, plan, timing, hidden_total);
 }
 
@@ -245,7 +255,8 @@ void RegisterEval(CLI::App& app) {
   cmd->add_flag("--per-gap", o->per_gap, "Also print the RMSE of every gap for every method");
   std::vector<std::string> names;
   for (auto n : predict::PredictorNames()) names.emplace_back(n);
-  cmd->add_option("--predictors", o->predictors, "Predictors to compare (default: all, solver first)")
+  cmd->add_option("--predictors", o->predictors,
+                  "Predictors to compare (default: all, solver first)")
       ->check(CLI::IsMember(names))
       ->delimiter(',');
   AddPredictorSettingFlags(cmd, &o->settings);

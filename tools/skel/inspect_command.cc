@@ -45,7 +45,8 @@ void PrintJson(const io::C3dFile& file, const io::RecordingStats& stats) {
   j.Field("points_with_gaps", stats.points_with_gaps);
   j.Key("missing_by_label").BeginObject();
   for (int p = 0; p < rec.point_count(); ++p) {
-    j.Field(labels[static_cast<std::size_t>(p)], stats.points[static_cast<std::size_t>(p)].missing_samples);
+    j.Field(labels[static_cast<std::size_t>(p)],
+            stats.points[static_cast<std::size_t>(p)].missing_samples);
   }
   j.EndObject();
   j.Key("points").BeginArray();

@@ -1,9 +1,10 @@
 // A progress bar on stderr for long work, shown only when stderr is a terminal.
 #pragma once
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <string>
-#include <unistd.h>
 
 namespace skel::tools {
 

@@ -96,7 +96,8 @@ void Run(const SolveOptions& o) {
       const int point = binding.point_of_marker[m];
       filled.residual[static_cast<std::size_t>(f) * labels.size() + m] =
           e.state == MarkerState::kMeasured && point >= 0
-              ? rec.residual[static_cast<std::size_t>(f) * rec.labels.size() + static_cast<std::size_t>(point)]
+              ? rec.residual[static_cast<std::size_t>(f) * rec.labels.size() +
+                             static_cast<std::size_t>(point)]
               : 0.0F;
     }
     progress.Update(f + 1);
@@ -114,14 +115,16 @@ void Run(const SolveOptions& o) {
               markers.markers().size(), solver.predictor().name());
   std::printf("samples:");
   for (std::size_t s = 0; s < state_counts.size() - 1; ++s) {
-    if (state_counts[s] > 0) std::printf(" %s %lld", ToString(static_cast<MarkerState>(s)), state_counts[s]);
+    if (state_counts[s] > 0)
+      std::printf(" %s %lld", ToString(static_cast<MarkerState>(s)), state_counts[s]);
   }
   if (state_counts[static_cast<std::size_t>(MarkerState::kUnknown)] > 0) {
     std::printf(" unknown %lld", state_counts[static_cast<std::size_t>(MarkerState::kUnknown)]);
   }
-  std::printf("\ncounters: gated %lld, reinitialised %lld, filter resets %lld, invalid samples %lld\n",
-              static_cast<long long>(c.gated), static_cast<long long>(c.reinitialised),
-              static_cast<long long>(c.filter_resets), static_cast<long long>(c.invalid_samples));
+  std::printf(
+      "\ncounters: gated %lld, reinitialised %lld, filter resets %lld, invalid samples %lld\n",
+      static_cast<long long>(c.gated), static_cast<long long>(c.reinitialised),
+      static_cast<long long>(c.filter_resets), static_cast<long long>(c.invalid_samples));
   std::printf("time per frame: median %.1f us, p99 %.1f us, max %.1f us\n", pct(0.5), pct(0.99),
               step_us.empty() ? 0.0 : step_us.back());
 }

@@ -54,8 +54,8 @@ class ByteWriter {
   void I16(std::int16_t v);
   void F32(float v);
   void Chars(const std::string& s, std::size_t width);  // blank-padded
-  void PadToBlock();                                     // zero-fill to a multiple of 512
-  void PutI16At(std::size_t offset, std::int16_t v);     // patch an earlier value
+  void PadToBlock();                                    // zero-fill to a multiple of 512
+  void PutI16At(std::size_t offset, std::int16_t v);    // patch an earlier value
 
   [[nodiscard]] std::size_t size() const { return bytes_.size(); }
   std::vector<std::uint8_t>& bytes() { return bytes_; }

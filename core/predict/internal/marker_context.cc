@@ -113,7 +113,8 @@ bool MarkerContext::BeginFrame(const MarkerFrame& in, PredictorCounters& counter
       continue;
     }
     c = in.markers[m];
-    if (c.measured && (!Finite(c.p_WM) || c.p_WM.cwiseAbs().maxCoeff() > options_.max_abs_coordinate_mm)) {
+    if (c.measured &&
+        (!Finite(c.p_WM) || c.p_WM.cwiseAbs().maxCoeff() > options_.max_abs_coordinate_mm)) {
       c.measured = false;
       ++counters.invalid_samples;
     }
@@ -213,7 +214,8 @@ bool MarkerContext::RigidTransfer(int m, Eigen::Vector3d* p_WM, double* sigma_mm
     if (count < 3) continue;
     Eigen::Vector3d p;
     double rms = 0.0;
-    if (!TransferFrom(m, std::span<const int>(helpers.data(), static_cast<std::size_t>(count)), &p, &rms)) {
+    if (!TransferFrom(m, std::span<const int>(helpers.data(), static_cast<std::size_t>(count)), &p,
+                      &rms)) {
       continue;
     }
     const double floor = options_.rigid_sigma_floor_mm;
@@ -279,8 +281,8 @@ int MarkerContext::AddDistanceConstraints(int m, Measurement* z) const {
       const double v = d.variance();
       std::size_t slot = static_cast<std::size_t>(count);
       if (count == kMaxDistanceConstraints) {
-        slot = static_cast<std::size_t>(
-            std::max_element(variance.begin(), variance.end()) - variance.begin());
+        slot = static_cast<std::size_t>(std::max_element(variance.begin(), variance.end()) -
+                                        variance.begin());
         if (v >= variance[slot]) continue;
       } else {
         ++count;

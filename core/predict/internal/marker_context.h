@@ -44,13 +44,17 @@ class MarkerContext {
   void EndFrame(std::span<const MarkerEstimate> out);
   void ForgetMarker(int marker);
 
-  [[nodiscard]] const MarkerInput& input(int m) const { return clean_[static_cast<std::size_t>(m)]; }
+  [[nodiscard]] const MarkerInput& input(int m) const {
+    return clean_[static_cast<std::size_t>(m)];
+  }
   [[nodiscard]] bool measured(int m) const { return clean_[static_cast<std::size_t>(m)].measured; }
   [[nodiscard]] double dt() const { return dt_; }
   [[nodiscard]] double seconds_since_measured(int m) const {
     return since_measured_[static_cast<std::size_t>(m)];
   }
-  [[nodiscard]] bool has_snapshot(int m) const { return has_snapshot_[static_cast<std::size_t>(m)]; }
+  [[nodiscard]] bool has_snapshot(int m) const {
+    return has_snapshot_[static_cast<std::size_t>(m)];
+  }
 
   // Measured markers on the same segment(s) as m, this frame, the best segment's count.
   [[nodiscard]] int MeasuredNeighbours(int m) const;
@@ -77,7 +81,8 @@ class MarkerContext {
     return snapshot_[static_cast<std::size_t>(m) * clean_.size() + static_cast<std::size_t>(k)];
   }
   [[nodiscard]] bool snapshot_measured(int m, int k) const {
-    return snapshot_measured_[static_cast<std::size_t>(m) * clean_.size() + static_cast<std::size_t>(k)] != 0;
+    return snapshot_measured_[static_cast<std::size_t>(m) * clean_.size() +
+                              static_cast<std::size_t>(k)] != 0;
   }
 
   PredictorOptions options_;

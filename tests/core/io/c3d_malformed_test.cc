@@ -41,7 +41,8 @@ void PutI16(std::vector<std::uint8_t>& image, std::size_t offset, int value) {
 }
 
 // Parses and returns the error message ("" when the image parsed).
-std::string ParseError(const std::vector<std::uint8_t>& image, const std::string& name = "bad.c3d") {
+std::string ParseError(const std::vector<std::uint8_t>& image,
+                       const std::string& name = "bad.c3d") {
   try {
     ParseC3d(image, name);
   } catch (const C3dError& e) {
@@ -64,8 +65,8 @@ TEST(Malformed, EveryTruncationBeforeTheEndOfTheDataIsRejected) {
     const C3dFile full = ParseC3d(image, "full");
     const std::size_t data_end = 512 * 2 + (image.size() - 512 * 2);  // upper bound
     const std::size_t frame_bytes = 5 * 4 * 4;
-    const auto data_start = static_cast<std::size_t>(
-        *full.FindParameter("POINT", "DATA_START")->UnsignedValue());
+    const auto data_start =
+        static_cast<std::size_t>(*full.FindParameter("POINT", "DATA_START")->UnsignedValue());
     const std::size_t needed = (data_start - 1) * 512 + 20 * frame_bytes;
     ASSERT_LE(needed, data_end);
     for (std::size_t length = 0; length < needed; length += (length < 1200 ? 1 : 13)) {
@@ -155,8 +156,9 @@ TEST(Malformed, NamedDefects) {
 TEST(Malformed, RandomCorruptionOfHeaderAndParametersNeverCrashes) {
   const std::vector<std::uint8_t> good = ValidImage();
   const std::size_t data_start =
-      512 * (static_cast<std::size_t>(*ParseC3d(good, "g").FindParameter("POINT", "DATA_START")
-                                           ->UnsignedValue()) - 1);
+      512 * (static_cast<std::size_t>(
+                 *ParseC3d(good, "g").FindParameter("POINT", "DATA_START")->UnsignedValue()) -
+             1);
   std::mt19937 rng(99);
   int rejected = 0;
   for (std::size_t pos = 0; pos < data_start; ++pos) {

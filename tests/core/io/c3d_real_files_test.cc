@@ -56,13 +56,24 @@ TEST_P(RealFile, MatchesSources) {
 INSTANTIATE_TEST_SUITE_P(
     SharedMocap, RealFile,
     ::testing::Values(
-        Facts{"85_12.c3d", 120, 1, 4499, 41, "mm", 0, 0, 0, {"LFWT", "RFWT", "LBWT", "RBWT", "LTHI"}},
+        Facts{
+            "85_12.c3d", 120, 1, 4499, 41, "mm", 0, 0, 0, {"LFWT", "RFWT", "LBWT", "RBWT", "LTHI"}},
         Facts{"85_02.c3d", 120, 1, 810, 41, "mm", 0, 0, 0, {"LFWT", "RFWT", "LBWT", "RBWT"}},
-        Facts{"HDM_mm_01-02_03_120.c3d", 120, 1, 3990, 44, "mm", 0, 0, 0, {"*0", "*1", "*2", "LFHD"}},
-        Facts{"HDM_bd_05-01_01_120.c3d", 120, 1, 5920, 44, "mm", 0, 0, 0, {"*0", "*1", "*2", "LFHD"}},
+        Facts{
+            "HDM_mm_01-02_03_120.c3d", 120, 1, 3990, 44, "mm", 0, 0, 0, {"*0", "*1", "*2", "LFHD"}},
+        Facts{
+            "HDM_bd_05-01_01_120.c3d", 120, 1, 5920, 44, "mm", 0, 0, 0, {"*0", "*1", "*2", "LFHD"}},
         Facts{"03_rolling.c3d", 175, 1368, 2305, 68, "mm", 35965, 2305, 67, {"LRFHD", "LLFHD"}},
         Facts{"mocap36.c3d", 100, 1, 1380, 36, "mm", 8244, 229, 36, {"Hip2", "Hip1", "Hip4"}},
-        Facts{"kinematics_tennis_serve.c3d", 50, 1, 1092, 39, "m", 0, 0, 0,
+        Facts{"kinematics_tennis_serve.c3d",
+              50,
+              1,
+              1092,
+              39,
+              "m",
+              0,
+              0,
+              0,
               {"C7", "CLAV", "LANK", "LASI"}}),
     [](const auto& p) {
       std::string name = p.param.file;
@@ -148,7 +159,8 @@ TEST(RealFiles, HdmDuplicatesAreExactCopies) {
   // SOURCES: *0 *1 *2 duplicate LFHD, CLAV, LFWT (0.0 mm apart).
   const std::pair<int, const char*> dup[] = {{0, "LFHD"}, {1, "CLAV"}, {2, "LFWT"}};
   for (const auto& [index, label] : dup) {
-    const int original = static_cast<int>(std::find(labels.begin(), labels.end(), label) - labels.begin());
+    const int original =
+        static_cast<int>(std::find(labels.begin(), labels.end(), label) - labels.begin());
     for (int f = 0; f < file->points.frame_count; f += 97) {
       for (int a = 0; a < 3; ++a) {
         ASSERT_EQ(file->points.position(f, index)[a], file->points.position(f, original)[a]);

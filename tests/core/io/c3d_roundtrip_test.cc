@@ -55,7 +55,8 @@ TEST_P(RoundTrip, AgreesToStoragePrecision) {
         ASSERT_NEAR(r.xyz[i * 3 + a], in.xyz[i * 3 + a], tolerance) << "sample " << i;
       }
       // The residual byte holds round(r / step) up to 255.
-      const double expected = std::min(std::round(in.residual[i] / residual_step), 255.0) * residual_step;
+      const double expected =
+          std::min(std::round(in.residual[i] / residual_step), 255.0) * residual_step;
       ASSERT_NEAR(r.residual[i], expected, 1e-3 + 1e-6 * expected) << "sample " << i;
     }
   }
@@ -67,8 +68,7 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{C3dProcessor::kMips, true}, Case{C3dProcessor::kIntel, false},
                       Case{C3dProcessor::kDec, false}, Case{C3dProcessor::kMips, false}),
     [](const auto& p) {
-      return std::string(ToString(p.param.processor)) +
-             (p.param.float_data ? "Float" : "Integer");
+      return std::string(ToString(p.param.processor)) + (p.param.float_data ? "Float" : "Integer");
     });
 
 TEST(RoundTrip, MoreThan255LabelsUseLabels2) {
@@ -143,7 +143,8 @@ TEST(Labels, SubjectPrefixes) {
   EXPECT_EQ(SubjectFreeLabels({"Skeleton_Hip1", "Skeleton_Hip2", ""}),
             (std::vector<std::string>{"Hip1", "Hip2", ""}));
   // A shared leading letter is not a prefix; only a shared "Name_" is.
-  EXPECT_EQ(SubjectFreeLabels({"LL_IAS", "LR_IAS"}), (std::vector<std::string>{"LL_IAS", "LR_IAS"}));
+  EXPECT_EQ(SubjectFreeLabels({"LL_IAS", "LR_IAS"}),
+            (std::vector<std::string>{"LL_IAS", "LR_IAS"}));
   EXPECT_EQ(SubjectFreeLabels({"L_IAS", "L_IPS"}), (std::vector<std::string>{"L_IAS", "L_IPS"}));
   EXPECT_EQ(SubjectFreeLabels({"Bob_IAS", "Bob_IPS"}), (std::vector<std::string>{"IAS", "IPS"}));
   EXPECT_EQ(SubjectFreeLabels({"meinard:LFHD", "*0"}), (std::vector<std::string>{"LFHD", "*0"}));

@@ -26,10 +26,11 @@ TEST(FrameAssembler, MapsIdsAndCountsWhatItDrops) {
   EXPECT_EQ(assembler.MarkerOf(1 << 30), -1);
   EXPECT_EQ(assembler.IdOf(3), 3);
   MarkerFrame out;
-  const std::vector<TaggedMarker> in = {
-      {12, {1, 2, 3}, true}, {99, {9, 9, 9}, true}, {10, {4, 5, 6}, true},
-      {12, {7, 7, 7}, true},  // repeated: the first sample wins
-      {3, {0, 0, 1}, false}};
+  const std::vector<TaggedMarker> in = {{12, {1, 2, 3}, true},
+                                        {99, {9, 9, 9}, true},
+                                        {10, {4, 5, 6}, true},
+                                        {12, {7, 7, 7}, true},  // repeated: the first sample wins
+                                        {3, {0, 0, 1}, false}};
   assembler.Assemble(5, 0.25, in, out);
   ASSERT_EQ(out.markers.size(), 4U);
   EXPECT_EQ(out.frame, 5);
@@ -66,7 +67,8 @@ TEST(FrameAssembler, HostileFramesNeverCorruptThePredictor) {
     const double t = f / 120.0;
     for (int k = 0; k < 4; ++k) {
       const int mid = assembler.IdOf(k);
-      in.push_back({mid, Eigen::Vector3d(100 * k + 200 * std::sin(t), 50 * std::cos(t), 1000), true});
+      in.push_back(
+          {mid, Eigen::Vector3d(100 * k + 200 * std::sin(t), 50 * std::cos(t), 1000), true});
     }
     // Garbage: unknown ids, repeats with absurd or NaN coordinates, a marker count that varies.
     for (int k = 0; k < f % 5; ++k) {
@@ -77,7 +79,9 @@ TEST(FrameAssembler, HostileFramesNeverCorruptThePredictor) {
     predictor->Step(out, est);
     for (const auto& e : est) ASSERT_TRUE(e.p_WM.allFinite());
     for (int k = 0; k < 4; ++k) {
-      ASSERT_LT((est[static_cast<std::size_t>(k)].p_WM - in[static_cast<std::size_t>(k)].p_WM).norm(), 1e-9);
+      ASSERT_LT(
+          (est[static_cast<std::size_t>(k)].p_WM - in[static_cast<std::size_t>(k)].p_WM).norm(),
+          1e-9);
     }
   }
   EXPECT_EQ(counter.count(), 0U);

@@ -801,9 +801,9 @@ TEST(MarkerFilterTest, InvalidPartsAreReportedAndSkipped) {
   const StateVector before = filter.state();
   Measurement m;
   m.SetPosition(Eigen::Vector3d(0.0, std::nan(""), 1000.0), 1.0);
-  m.AddDistance(Eigen::Vector3d::Zero(), 1000.0, 0.0);                // zero sigma
-  m.AddDistance(Eigen::Vector3d::Zero(), -5.0, 1.0);                  // negative distance
-  m.AddDistance(Eigen::Vector3d(0, std::nan(""), 0), 1000.0, 1.0);    // non-finite neighbour
+  m.AddDistance(Eigen::Vector3d::Zero(), 1000.0, 0.0);              // zero sigma
+  m.AddDistance(Eigen::Vector3d::Zero(), -5.0, 1.0);                // negative distance
+  m.AddDistance(Eigen::Vector3d(0, std::nan(""), 0), 1000.0, 1.0);  // non-finite neighbour
   static_assert(kMaxDistanceConstraints == 3);
   EXPECT_FALSE(m.AddDistance(Eigen::Vector3d::Zero(), 1000.0, 1.0));  // full
   m.SetRay(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 1.0);    // no direction

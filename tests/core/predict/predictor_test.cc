@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -63,11 +62,13 @@ HideResult HideOne(const std::string& name, int markers, int hidden, int from, i
     if (f >= from) frame.markers[static_cast<std::size_t>(hidden)].measured = false;
     p->Step(frame, out);
     if (getenv("SKEL_DEBUG") && f >= from) {
-      printf("%d %s %.2f\n", f, ToString(out[static_cast<std::size_t>(hidden)].state), (out[static_cast<std::size_t>(hidden)].p_WM - BodyMarker(hidden, f / 120.0)).norm());
+      printf("%d %s %.2f\n", f, ToString(out[static_cast<std::size_t>(hidden)].state),
+             (out[static_cast<std::size_t>(hidden)].p_WM - BodyMarker(hidden, f / 120.0)).norm());
     }
     if (f >= from) {
-      run.max_error = std::max(run.max_error,
-                               (out[static_cast<std::size_t>(hidden)].p_WM - BodyMarker(hidden, f / 120.0)).norm());
+      run.max_error = std::max(
+          run.max_error,
+          (out[static_cast<std::size_t>(hidden)].p_WM - BodyMarker(hidden, f / 120.0)).norm());
       run.state = out[static_cast<std::size_t>(hidden)].state;
     }
   }
@@ -133,8 +134,10 @@ TEST(Predictors, BadInputIsCountedAndDoesNotCorruptTheFilters) {
       dirty->Step(bad, b);
       for (int m = 0; m < 4; ++m) {
         ASSERT_TRUE(b[static_cast<std::size_t>(m)].p_WM.allFinite()) << name;
-        ASSERT_EQ(a[static_cast<std::size_t>(m)].p_WM, b[static_cast<std::size_t>(m)].p_WM) << name << f;
-        ASSERT_EQ(a[static_cast<std::size_t>(m)].state, b[static_cast<std::size_t>(m)].state) << name;
+        ASSERT_EQ(a[static_cast<std::size_t>(m)].p_WM, b[static_cast<std::size_t>(m)].p_WM)
+            << name << f;
+        ASSERT_EQ(a[static_cast<std::size_t>(m)].state, b[static_cast<std::size_t>(m)].state)
+            << name;
       }
     }
     EXPECT_EQ(dirty->counters().invalid_samples, 16) << name;

@@ -1,9 +1,10 @@
 #include "core/synth/procedural_performer.h"
-#include "tests/support/phasespace_suit.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "tests/support/phasespace_suit.h"
 
 namespace skel::synth {
 namespace {
