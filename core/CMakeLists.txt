@@ -3,6 +3,7 @@ add_library(skel_core
   frame.cc
   frame_assembler.cc
   pose/horn.cc
+  pose/segment_pose.cc
   predict/predictor.cc
   predict/predictor_settings.cc
   predict/ukf_predictor.cc
@@ -22,3 +23,4 @@ target_link_libraries(skel_core PUBLIC Eigen3::Eigen)
 
 include(predict/sources.cmake)
 include(eval/sources.cmake)
+include(joints/sources.cmake)

@@ -19,6 +19,7 @@ gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
 add_executable(solver_tests
   core/predict/predictor_test.cc
   core/predict/frame_assembler_test.cc
+  core/pose/segment_pose_test.cc
   support/alloc_counter.cc
 )
 target_link_libraries(solver_tests PRIVATE skel_core GTest::gtest_main)
@@ -40,6 +41,8 @@ if(NOT SKEL_CORE_ONLY)
   find_package(benchmark REQUIRED CONFIG)
   add_executable(predictor_bench bench/predictor_bench.cc)
   target_link_libraries(predictor_bench PRIVATE skel_core benchmark::benchmark)
+  add_executable(filter_noise_sweep bench/filter_noise_sweep.cc)
+  target_link_libraries(filter_noise_sweep PRIVATE skel_core)
 
   # The real `skel` program, checked by an independent C3D reader written in Python.
   find_program(SKEL_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
@@ -51,3 +54,4 @@ endif()
 
 include(predict_tests.cmake)
 include(eval_tests.cmake)
+include(joints_tests.cmake)
