@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -37,6 +38,9 @@ enum class MarkerState : std::uint8_t {
   kLost,          // missing for longer than the configured time; still output, never NaN
   kUnknown,       // never seen: no position at all
 };
+// kUnknown is the last state.
+inline constexpr std::size_t kMarkerStateCount =
+    static_cast<std::size_t>(MarkerState::kUnknown) + 1;
 const char* ToString(MarkerState state);
 
 struct MarkerEstimate {

@@ -40,6 +40,7 @@ bool PredictorOptions::IsValid(std::string* why) const {
                Field("partial_rigid_sigma_mm", partial_rigid_sigma_mm, "must be > 0")) &&
          Check(positive(shift_sigma_mm), why,
                Field("shift_sigma_mm", shift_sigma_mm, "must be > 0")) &&
+         Check(positive(ray_sigma_mm), why, Field("ray_sigma_mm", ray_sigma_mm, "must be > 0")) &&
          Check(positive(skeleton_sigma_floor_mm), why,
                Field("skeleton_sigma_floor_mm", skeleton_sigma_floor_mm, "must be > 0")) &&
          Check(std::isfinite(skeleton_sigma_growth_mm_per_s) && skeleton_sigma_growth_mm_per_s >= 0,

@@ -41,6 +41,8 @@ struct PredictorOptions {
   // is fused as a loose position prior with these sigmas.
   double partial_rigid_sigma_mm = 15.0;
   double shift_sigma_mm = 60.0;
+  // A single camera's ray: the marker's distance from the line, per perpendicular direction.
+  double ray_sigma_mm = 2.0;
   // Whole segment hidden: the position from the nearest tracked segment's rigid motion is a
   // prior whose sigma grows from the floor by this much per second since the marker was seen.
   double skeleton_sigma_floor_mm = 10.0;

@@ -25,6 +25,7 @@ const Setting kSettings[] = {
     {"min_distance_samples", &PredictorOptions::min_distance_samples},
     {"partial_rigid_sigma_mm", &PredictorOptions::partial_rigid_sigma_mm},
     {"shift_sigma_mm", &PredictorOptions::shift_sigma_mm},
+    {"ray_sigma_mm", &PredictorOptions::ray_sigma_mm},
     {"skeleton_sigma_floor_mm", &PredictorOptions::skeleton_sigma_floor_mm},
     {"skeleton_sigma_growth_mm_per_s", &PredictorOptions::skeleton_sigma_growth_mm_per_s},
     {"skeleton_prior_below_neighbours", &PredictorOptions::skeleton_prior_below_neighbours},

@@ -39,6 +39,9 @@ MarkerEstimate UkfPredictor::StepMarker(int m) {
     counters_.filter_resets += predicted.reset ? 1 : 0;
   }
 
+  const auto unconstrained = [&]() -> MarkerEstimate {
+    return {filter.position(), filter.lost() ? MarkerState::kLost : MarkerState::kExtrapolated};
+  };
   Measurement z;
   MarkerState constrained = MarkerState::kExtrapolated;
   if (input.measured) {
@@ -50,8 +53,9 @@ MarkerEstimate UkfPredictor::StepMarker(int m) {
       z.SetPosition(p, rigid_sigma);
       constrained = MarkerState::kRigid;
     } else {
-      // One or two measured neighbours leave the marker free on a sphere or a circle around
-      // them, and none leave it free altogether. Loose position priors say where: the partial
+      // Fewer than three measured neighbours leave the marker free on a sphere or a circle
+      // around them (less so with a joint marker's three across two segments), and none leave
+      // it free altogether. Loose position priors say where: the partial
       // rigid fill from those neighbours (smallest rotation from two, shift from one) and the
       // rigid motion of the nearest tracked segment of the tree; the distances pin the rest.
       const int neighbours = context_.MeasuredNeighbours(m);
@@ -77,13 +81,11 @@ MarkerEstimate UkfPredictor::StepMarker(int m) {
       if (distances > 0) constrained = MarkerState::kDistance;
     }
     if (input.has_ray) {
-      z.SetRay(input.ray_p_WO, input.ray_u_W, 2.0);
+      z.SetRay(input.ray_p_WO, input.ray_u_W, options_.ray_sigma_mm);
       if (constrained == MarkerState::kExtrapolated) constrained = MarkerState::kRay;
     }
   }
-  if (z.empty()) {
-    return {filter.position(), filter.lost() ? MarkerState::kLost : MarkerState::kExtrapolated};
-  }
+  if (z.empty()) return unconstrained();
   const UpdateSummary s = filter.Update(z);
   counters_.filter_resets += s.reset ? 1 : 0;
   bool distance_used = false;
@@ -100,9 +102,7 @@ MarkerEstimate UkfPredictor::StepMarker(int m) {
       return {input.p_WM, MarkerState::kMeasured};
     return {filter.position(), MarkerState::kExtrapolated};
   }
-  if (!s.fused()) {
-    return {filter.position(), filter.lost() ? MarkerState::kLost : MarkerState::kExtrapolated};
-  }
+  if (!s.fused()) return unconstrained();
   if (constrained == MarkerState::kDistance || constrained == MarkerState::kRigid ||
       constrained == MarkerState::kSkeleton) {
     const bool position_used = s.position == Fusion::kFused;

@@ -69,7 +69,7 @@ TEST(SolverRecordings, RollingGapsAreBridgedWhereNeighboursRemain) {
   Solver solver(set, options);
   MarkerFrame frame;
   std::vector<char> seen(set.markers().size(), 0);
-  std::array<long long, 8> states{};
+  std::array<long long, kMarkerStateCount> states{};
   long long bridged = 0;
   for (int f = 0; f < rec.frame_count; ++f) {
     FillMarkerFrame(rec, binding, f, frame);

@@ -74,7 +74,7 @@ void Run(const SolveOptions& o) {
     filled.labels = labels;
     filled.Allocate(rec.frame_count);
   }
-  std::array<long long, 8> state_counts{};
+  std::array<long long, kMarkerStateCount> state_counts{};
   std::vector<double> step_us;
   step_us.reserve(static_cast<std::size_t>(rec.frame_count));
   MarkerFrame frame;
@@ -114,12 +114,10 @@ void Run(const SolveOptions& o) {
   std::printf("%s: %d frames, %zu markers, predictor %s\n", o.in.c_str(), rec.frame_count,
               markers.markers().size(), solver.predictor().name());
   std::printf("samples:");
-  for (std::size_t s = 0; s < state_counts.size() - 1; ++s) {
-    if (state_counts[s] > 0)
+  for (std::size_t s = 0; s < state_counts.size(); ++s) {
+    if (state_counts[s] > 0) {
       std::printf(" %s %lld", ToString(static_cast<MarkerState>(s)), state_counts[s]);
-  }
-  if (state_counts[static_cast<std::size_t>(MarkerState::kUnknown)] > 0) {
-    std::printf(" unknown %lld", state_counts[static_cast<std::size_t>(MarkerState::kUnknown)]);
+    }
   }
   std::printf(
       "\ncounters: gated %lld, reinitialised %lld, filter resets %lld, invalid samples %lld\n",

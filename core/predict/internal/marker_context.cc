@@ -80,7 +80,6 @@ MarkerContext::MarkerContext(const MarkerSet& set, const PredictorOptions& optio
   distances_.resize(pairs_.size());
   previous_.assign(n, Eigen::Vector3d::Zero());
   previous_measured_.assign(n, 0);
-  previous_known_.assign(n, 0);
   snapshot_.assign(n * n, Eigen::Vector3d::Zero());
   snapshot_measured_.assign(n * n, 0);
   has_snapshot_.assign(n, 0);
@@ -151,7 +150,6 @@ void MarkerContext::EndFrame(std::span<const MarkerEstimate> out) {
   for (std::size_t m = 0; m < clean_.size(); ++m) {
     previous_[m] = out[m].p_WM;
     previous_measured_[m] = clean_[m].measured ? 1 : 0;
-    previous_known_[m] = out[m].state != MarkerState::kUnknown ? 1 : 0;
   }
 }
 

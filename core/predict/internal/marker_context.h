@@ -101,7 +101,6 @@ class MarkerContext {
   // Last frame's estimates and which were measured.
   std::vector<Eigen::Vector3d> previous_;
   std::vector<char> previous_measured_;
-  std::vector<char> previous_known_;
   // Snapshot per marker: every marker's position in the last frame m was measured.
   std::vector<Eigen::Vector3d> snapshot_;
   std::vector<char> snapshot_measured_;

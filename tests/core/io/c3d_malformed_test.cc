@@ -63,12 +63,11 @@ TEST(Malformed, EveryTruncationBeforeTheEndOfTheDataIsRejected) {
   for (auto processor : {C3dProcessor::kIntel, C3dProcessor::kDec, C3dProcessor::kMips}) {
     const std::vector<std::uint8_t> image = ValidImage(processor);
     const C3dFile full = ParseC3d(image, "full");
-    const std::size_t data_end = 512 * 2 + (image.size() - 512 * 2);  // upper bound
     const std::size_t frame_bytes = 5 * 4 * 4;
     const auto data_start =
         static_cast<std::size_t>(*full.FindParameter("POINT", "DATA_START")->UnsignedValue());
     const std::size_t needed = (data_start - 1) * 512 + 20 * frame_bytes;
-    ASSERT_LE(needed, data_end);
+    ASSERT_LE(needed, image.size());
     for (std::size_t length = 0; length < needed; length += (length < 1200 ? 1 : 13)) {
       const std::vector<std::uint8_t> cut(image.begin(), image.begin() + static_cast<long>(length));
       ASSERT_NE(ParseError(cut), "") << "truncated to " << length << " bytes was accepted";

@@ -15,6 +15,7 @@ Eigen::Matrix3d RandomRotation(std::mt19937& rng) {
 TEST(Horn, RecoversSeededRigidMotionsExactly) {
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> u(-300.0, 300.0);
+  int solved = 0;
   for (int trial = 0; trial < 2000; ++trial) {
     const int count = 3 + trial % 14;
     const Eigen::Matrix3d R = RandomRotation(rng);
@@ -34,7 +35,9 @@ TEST(Horn, RecoversSeededRigidMotionsExactly) {
     ASSERT_LT((r.t - t).norm(), 1e-6) << trial;
     ASSERT_LT(r.rms_residual_mm, 1e-6) << trial;
     ASSERT_NEAR(r.R_CA.determinant(), 1.0, 1e-12);
+    ++solved;
   }
+  EXPECT_GT(solved, 1990);  // only a rare three-point draw is nearly collinear
 }
 
 TEST(Horn, NoiseShowsInTheResidualAndWeightsSilenceOutliers) {

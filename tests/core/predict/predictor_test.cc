@@ -61,10 +61,6 @@ HideResult HideOne(const std::string& name, int markers, int hidden, int from, i
     MarkerFrame frame = BodyFrame(markers, f, 120.0);
     if (f >= from) frame.markers[static_cast<std::size_t>(hidden)].measured = false;
     p->Step(frame, out);
-    if (getenv("SKEL_DEBUG") && f >= from) {
-      printf("%d %s %.2f\n", f, ToString(out[static_cast<std::size_t>(hidden)].state),
-             (out[static_cast<std::size_t>(hidden)].p_WM - BodyMarker(hidden, f / 120.0)).norm());
-    }
     if (f >= from) {
       run.max_error = std::max(
           run.max_error,
