@@ -24,4 +24,18 @@ const char* ToString(MarkerState state) {
   return "unknown";
 }
 
+const char* ToString(JointState state) {
+  switch (state) {
+    case JointState::kEstimated:
+      return "estimated";
+    case JointState::kVisible:
+      return "visible";
+    case JointState::kCorrected:
+      return "corrected";
+    case JointState::kUninitialised:
+      break;
+  }
+  return "uninitialised";
+}
+
 }  // namespace skel

@@ -48,4 +48,21 @@ struct MarkerEstimate {
   MarkerState state = MarkerState::kUnknown;
 };
 
+// How a joint centre was obtained (DESIGN 3.3, 3.4).
+enum class JointState : std::uint8_t {
+  kUninitialised,  // its estimator has not converged yet: no position (written as empty cells)
+  kEstimated,      // converged; at least one of its segments rests on predicted markers
+  kVisible,        // converged, and both segment poses come from measured markers
+  kCorrected,      // moved by the skeletal (FABRIK) correction
+};
+inline constexpr std::size_t kJointStateCount =
+    static_cast<std::size_t>(JointState::kCorrected) + 1;
+// "uninitialised", "estimated", "visible", "corrected"; the spelling of every output.
+const char* ToString(JointState state);
+
+struct JointEstimate {
+  Eigen::Vector3d p_WJ = Eigen::Vector3d::Zero();  // mm, world
+  JointState state = JointState::kUninitialised;
+};
+
 }  // namespace skel
