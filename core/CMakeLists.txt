@@ -15,6 +15,7 @@ add_library(skel_core
   io/recording_stats.cc
   io/marker_csv.cc
   solver/solver.cc
+  solver/skeleton.cc
   markerset/markerset.cc
   synth/procedural_performer.cc
 )

@@ -20,6 +20,7 @@ add_executable(solver_tests
   core/predict/predictor_test.cc
   core/predict/frame_assembler_test.cc
   core/pose/segment_pose_test.cc
+  core/solver/skeleton_test.cc
   support/alloc_counter.cc
 )
 target_link_libraries(solver_tests PRIVATE skel_core GTest::gtest_main)

@@ -36,6 +36,9 @@ bool CorEstimator::Options::IsValid(std::string* why) const {
     msg << "forgetting_factor = " << forgetting_factor << ": must be in (0, 1]";
   } else if (!(min_eigenvalue > 0.0) || !std::isfinite(min_eigenvalue)) {
     msg << "min_eigenvalue = " << min_eigenvalue << ": must be finite and > 0";
+  } else if (!(min_weak_eigenvalue > 0.0 && min_weak_eigenvalue <= min_eigenvalue)) {
+    msg << "min_weak_eigenvalue = " << min_weak_eigenvalue
+        << ": must be in (0, min_eigenvalue = " << min_eigenvalue << "]";
   } else if (!(hinge_ratio > 0.0 && hinge_ratio < 1.0)) {
     msg << "hinge_ratio = " << hinge_ratio << ": must be in (0, 1)";
   } else if (!(unobserved_ratio > 0.0 && unobserved_ratio < hinge_ratio)) {
@@ -119,7 +122,13 @@ const CorEstimator::Summary& CorEstimator::Solve() {
   const double zero_floor = options_.unobserved_ratio * l(5);
   int first_observed = 0;
   while (first_observed < 6 && l(first_observed) <= zero_floor) ++first_observed;
-  if (first_observed <= 1 && l(1) > zero_floor && l(0) < options_.hinge_ratio * l(1)) {
+  // The weakest direction is also left to the prior while it is weaker than min_weak_eigenvalue
+  // and the other five are strong: motion about one axis so far (a near-hinge for now). It is
+  // taken from the data as soon as the motion determines it even roughly: a prior off by tens of
+  // millimetres along it (a foot's centroid is far ahead of the ankle) is worse than the data.
+  const bool weak_axis = l(0) < options_.min_weak_eigenvalue && l(1) >= options_.min_eigenvalue;
+  if (first_observed <= 1 && l(1) > zero_floor &&
+      (l(0) < options_.hinge_ratio * l(1) || weak_axis)) {
     s.hinge_like = true;
     first_observed = 1;
     // Null vector of an exact hinge is (n_A, n_B) / sqrt(2).
@@ -143,7 +152,9 @@ const CorEstimator::Summary& CorEstimator::Solve() {
 
   s.condition = first_observed < 6 ? l(5) / l(first_observed) : 0.0;
   // At most the hinge direction may be unobserved, and every observed direction must be strong.
-  s.converged = first_observed <= 1 && l(first_observed) >= options_.min_eigenvalue;
+  // The weakest direction may be weak (min_weak_eigenvalue) or, hinge-like, from the prior.
+  s.converged = first_observed <= 1 && l(1) >= options_.min_eigenvalue &&
+                (first_observed == 1 || l(0) >= options_.min_weak_eigenvalue);
   if (s.converged) {
     last_converged_ = x;
     has_converged_ = true;

@@ -54,8 +54,12 @@ class CorEstimator {
     // Convergence: every direction Solve treats as observed must have an eigenvalue of N at least
     // this large (units of frame weight; 1 ~ half a fully weighted, well-spread frame). > 0.
     double min_eigenvalue = 1.0;
-    // Near-hinge: the smallest eigenvalue is below hinge_ratio times the second smallest. Its
-    // direction is then treated as unobserved. In (0, 1).
+    // ... except the weakest direction, which may be this weak (the data's estimate along it is
+    // then rough, a few times the per-frame noise) or hinge-like. In (0, min_eigenvalue].
+    double min_weak_eigenvalue = 0.05;
+    // Near-hinge: the smallest eigenvalue is below hinge_ratio times the second smallest, or
+    // below min_weak_eigenvalue while the second smallest is above min_eigenvalue. Its direction is then treated as
+    // unobserved (taken from the prior). In (0, 1).
     double hinge_ratio = 0.02;
     // Directions with eigenvalue <= unobserved_ratio * largest eigenvalue are unobserved
     // (numerically zero). In (0, hinge_ratio).

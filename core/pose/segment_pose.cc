@@ -29,6 +29,12 @@ void SegmentTracker::Reset() {
   has_extra_ = false;
 }
 
+void SegmentTracker::CopyStateFrom(const SegmentTracker& other) {
+  std::vector<int> markers = std::move(markers_);
+  *this = other;
+  markers_ = std::move(markers);
+}
+
 void SegmentTracker::SetExtraPoint(const Eigen::Vector3d& p_S, const Eigen::Vector3d& p_W,
                                    double weight) {
   has_extra_ = weight > 0.0 && p_S.allFinite() && p_W.allFinite();

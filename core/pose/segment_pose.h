@@ -59,6 +59,9 @@ class SegmentTracker {
   // in S and in W this frame, with a Horn weight; weight 0 removes it.
   void SetExtraPoint(const Eigen::Vector3d& p_S, const Eigen::Vector3d& p_W, double weight);
   void Reset();
+  // Takes another tracker's learned state (reference, counts, pose) for the same markers under
+  // other indices: a marker-set replacement between frames. Not real-time safe.
+  void CopyStateFrom(const SegmentTracker& other);
 
   [[nodiscard]] bool initialized() const { return reference_count_ > 0; }
   [[nodiscard]] const SegmentPose& pose() const { return pose_; }

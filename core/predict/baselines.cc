@@ -14,6 +14,14 @@ void ConstantVelocityPredictor::ResetMarker(int marker) {
   context_.ForgetMarker(marker);
 }
 
+void ConstantVelocityPredictor::TakeOwnStates(const ContextPredictor& from,
+                                              std::span<const int> old_of_new) {
+  const auto& other = static_cast<const ConstantVelocityPredictor&>(from);
+  for (std::size_t m = 0; m < tracks_.size() && m < old_of_new.size(); ++m) {
+    if (old_of_new[m] >= 0) tracks_[m] = other.tracks_[static_cast<std::size_t>(old_of_new[m])];
+  }
+}
+
 void ConstantVelocityPredictor::Step(const MarkerFrame& in, std::span<MarkerEstimate> out) {
   context_.BeginFrame(in, counters_);
   const double dt = context_.dt();
@@ -92,6 +100,13 @@ const char* FillPredictor::name() const {
 void FillPredictor::ResetMarker(int marker) {
   last_[static_cast<std::size_t>(marker)] = {};
   context_.ForgetMarker(marker);
+}
+
+void FillPredictor::TakeOwnStates(const ContextPredictor& from, std::span<const int> old_of_new) {
+  const auto& other = static_cast<const FillPredictor&>(from);
+  for (std::size_t m = 0; m < last_.size() && m < old_of_new.size(); ++m) {
+    if (old_of_new[m] >= 0) last_[m] = other.last_[static_cast<std::size_t>(old_of_new[m])];
+  }
 }
 
 bool FillPredictor::Transfer(int m, Eigen::Vector3d* p, MarkerState* state) const {

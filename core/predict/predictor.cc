@@ -41,6 +41,8 @@ bool PredictorOptions::IsValid(std::string* why) const {
          Check(positive(shift_sigma_mm), why,
                Field("shift_sigma_mm", shift_sigma_mm, "must be > 0")) &&
          Check(positive(ray_sigma_mm), why, Field("ray_sigma_mm", ray_sigma_mm, "must be > 0")) &&
+         Check(positive(joint_anchor_sigma_mm), why,
+               Field("joint_anchor_sigma_mm", joint_anchor_sigma_mm, "must be > 0")) &&
          Check(positive(skeleton_sigma_floor_mm), why,
                Field("skeleton_sigma_floor_mm", skeleton_sigma_floor_mm, "must be > 0")) &&
          Check(std::isfinite(skeleton_sigma_growth_mm_per_s) && skeleton_sigma_growth_mm_per_s >= 0,
@@ -50,6 +52,15 @@ bool PredictorOptions::IsValid(std::string* why) const {
          Check(positive(cv_acceleration_psd), why,
                Field("cv_acceleration_psd", cv_acceleration_psd, "must be > 0")) &&
          filter.IsValid(why);
+}
+
+void internal::ContextPredictor::TakeMarkerStates(const MarkerPredictor& from,
+                                                  std::span<const int> old_of_new) {
+  const auto* other = dynamic_cast<const ContextPredictor*>(&from);
+  if (other == nullptr || std::string_view(other->name()) != name()) return;
+  context_.TakeFrom(other->context_, old_of_new);
+  TakeOwnStates(*other, old_of_new);
+  counters_ = other->counters_;
 }
 
 void MarkerPredictor::Reset() {

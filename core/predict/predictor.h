@@ -50,6 +50,9 @@ struct PredictorOptions {
   // The nearest tracked segment's prior is used while fewer than this many of the marker's own
   // segment neighbours are measured (0: never, 1: whole segment hidden only, 3: always).
   int skeleton_prior_below_neighbours = 2;
+  // A joint centre given as an anchor (MarkerPredictor::SetAnchors): the sigma of the marker's
+  // distance from it (skin motion and the centre's own error).
+  double joint_anchor_sigma_mm = 5.0;
   MarkerFilter::Options filter;
   // The constant-velocity baseline's white-acceleration spectral density (mm^2/s^3).
   double cv_acceleration_psd = 1.0e7;
@@ -67,20 +70,37 @@ struct PredictorCounters {
   std::int64_t filter_resets = 0;    // filters that reset a broken covariance
 };
 
+// A point at a known distance from a marker this frame: the centre of a joint between the
+// marker's segment, wholly hidden, and a neighbour still tracked (DESIGN 3.1 item 5). The centre
+// is fixed in the hidden segment, so its distance to each of the segment's markers is constant.
+struct JointAnchor {
+  int marker = -1;
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  // the centre this frame, mm
+  double distance_mm = 0.0;
+};
+
 class MarkerPredictor {
  public:
   virtual ~MarkerPredictor() = default;
   [[nodiscard]] virtual const char* name() const = 0;
   // `out` must have one entry per marker of the set.
   virtual void Step(const MarkerFrame& in, std::span<MarkerEstimate> out) = 0;
+  // Anchors for the next Step only (the span must stay valid until then); the baselines ignore
+  // them. Sorted by marker.
+  void SetAnchors(std::span<const JointAnchor> anchors) { anchors_ = anchors; }
   // Forgets one marker (or all): it re-initialises from its next measurement.
   virtual void ResetMarker(int marker) = 0;
   void Reset();
+  // A marker-set replacement between frames: takes each marker's state (filter, distance
+  // statistics to markers also taken, time since measured) from `from`, a predictor of the same
+  // kind, where old_of_new[m] >= 0 names marker m's index there. Allocation is allowed.
+  virtual void TakeMarkerStates(const MarkerPredictor& from, std::span<const int> old_of_new) = 0;
   [[nodiscard]] virtual int marker_count() const = 0;
   [[nodiscard]] const PredictorCounters& counters() const { return counters_; }
 
  protected:
   PredictorCounters counters_;
+  std::span<const JointAnchor> anchors_;
 };
 
 // The names MakePredictor accepts, the solver's first.

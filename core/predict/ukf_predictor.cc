@@ -17,10 +17,18 @@ void UkfPredictor::ResetMarker(int marker) {
   context_.ForgetMarker(marker);
 }
 
+void UkfPredictor::TakeOwnStates(const ContextPredictor& from, std::span<const int> old_of_new) {
+  const auto& other = static_cast<const UkfPredictor&>(from);
+  for (std::size_t m = 0; m < filters_.size() && m < old_of_new.size(); ++m) {
+    if (old_of_new[m] >= 0) filters_[m] = other.filters_[static_cast<std::size_t>(old_of_new[m])];
+  }
+}
+
 void UkfPredictor::Step(const MarkerFrame& in, std::span<MarkerEstimate> out) {
   context_.BeginFrame(in, counters_);
   for (int m = 0; m < context_.size(); ++m) out[static_cast<std::size_t>(m)] = StepMarker(m);
   context_.EndFrame(out);
+  anchors_ = {};
 }
 
 MarkerEstimate UkfPredictor::StepMarker(int m) {
@@ -79,6 +87,16 @@ MarkerEstimate UkfPredictor::StepMarker(int m) {
       }
       if (information > 0.0) z.SetPosition(weighted / information, 1.0 / std::sqrt(information));
       if (distances > 0) constrained = MarkerState::kDistance;
+      // Joint centres to tracked neighbours of a hidden segment: more distance constraints.
+      int anchored = 0;
+      for (const JointAnchor& a : anchors_) {
+        if (a.marker > m) break;
+        if (a.marker == m &&
+            z.AddDistance(a.p_W, a.distance_mm, options_.joint_anchor_sigma_mm)) {
+          ++anchored;
+        }
+      }
+      if (anchored > 0) constrained = MarkerState::kSkeleton;
     }
     if (input.has_ray) {
       z.SetRay(input.ray_p_WO, input.ray_u_W, options_.ray_sigma_mm);

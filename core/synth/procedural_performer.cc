@@ -67,21 +67,26 @@ std::array<Pose, 15> PerformerPose(double t) {
       Vector3d(1000.0 * radius * std::sin(heading), 1000.0 * radius * (1 - std::cos(heading)),
                960.0 + 20.0 * std::cos(2 * gait) - 280.0 * crouch);
   auto& chest = X[1];
-  chest.R = pelvis.R * Ry((8.0 + 25.0 * crouch) * kDeg) * Rz(6.0 * kDeg * std::sin(gait));
+  chest.R = pelvis.R * Ry((8.0 + 6.0 * std::sin(0.8 * t) + 25.0 * crouch) * kDeg) *
+            Rz(6.0 * kDeg * std::sin(gait)) * Rx(8.0 * kDeg * std::sin(0.45 * t));
   chest.p = pelvis.p + pelvis.R * Vector3d(0, 0, 100);
   auto& head = X[0];
-  head.R = chest.R * Ry(-5.0 * kDeg * std::sin(gait)) * Rz(10.0 * kDeg * std::sin(0.4 * t));
+  head.R = chest.R * Ry(-5.0 * kDeg * std::sin(gait) + 15.0 * kDeg * std::sin(0.9 * t)) *
+           Rz(25.0 * kDeg * std::sin(0.4 * t)) * Rx(10.0 * kDeg * std::sin(0.55 * t));
   head.p = chest.p + chest.R * Vector3d(0, 0, 360);
   for (int side = 0; side < 2; ++side) {
     const double s = side == 0 ? -1.0 : 1.0;  // right is -y
     const double phase = side == 0 ? 0.0 : std::numbers::pi;
     const int upper_arm = side == 0 ? 3 : 6;
     const double swing = 22.0 * kDeg * std::sin(gait + phase + std::numbers::pi);
-    X[upper_arm].R = chest.R * Ry(-swing - 30.0 * kDeg * crouch) * Rx(s * 12.0 * kDeg);
+    // Abduction varies slowly, so that the shoulder moves about two axes (a ball joint).
+    X[upper_arm].R = chest.R * Ry(-swing - 30.0 * kDeg * crouch) *
+                     Rx(s * (12.0 + 10.0 * std::sin(0.35 * t + phase)) * kDeg);
     X[upper_arm].p = chest.p + chest.R * Vector3d(0, s * 180.0, 300.0);
     X[upper_arm + 1].R = X[upper_arm].R * Ry(-(25.0 + 15.0 * std::sin(gait + phase)) * kDeg);
     X[upper_arm + 1].p = X[upper_arm].p + X[upper_arm].R * Vector3d(0, 0, -290.0);
-    X[upper_arm + 2].R = X[upper_arm + 1].R * Ry(-10.0 * kDeg * std::sin(gait));
+    X[upper_arm + 2].R = X[upper_arm + 1].R * Ry(-10.0 * kDeg * std::sin(gait)) *
+                         Rx(20.0 * kDeg * std::sin(0.7 * t + phase));
     X[upper_arm + 2].p = X[upper_arm + 1].p + X[upper_arm + 1].R * Vector3d(0, 0, -260.0);
 
     const int thigh = side == 0 ? 9 : 12;
@@ -90,11 +95,12 @@ std::array<Pose, 15> PerformerPose(double t) {
     const double knee =
         (8.0 + 35.0 * std::max(0.0, std::sin(gait + phase + 0.5 * std::numbers::pi))) * kDeg +
         110.0 * kDeg * crouch;
-    X[thigh].R = pelvis.R * Ry(-hip) * Rx(s * 3.0 * kDeg);
+    X[thigh].R = pelvis.R * Ry(-hip) * Rx(s * (3.0 + 6.0 * std::sin(0.5 * gait + phase)) * kDeg);
     X[thigh].p = pelvis.p + pelvis.R * Vector3d(0, s * 90.0, -60.0);
     X[thigh + 1].R = X[thigh].R * Ry(knee);
     X[thigh + 1].p = X[thigh].p + X[thigh].R * Vector3d(0, 0, -430.0);
-    X[thigh + 2].R = X[thigh + 1].R * Ry(-10.0 * kDeg * std::sin(gait + phase));
+    X[thigh + 2].R = X[thigh + 1].R * Ry(-10.0 * kDeg * std::sin(gait + phase)) *
+                     Rx(12.0 * kDeg * std::sin(0.6 * t + phase));
     X[thigh + 2].p = X[thigh + 1].p + X[thigh + 1].R * Vector3d(0, 0, -420.0);
   }
   return X;
@@ -108,6 +114,15 @@ int StandardIndex(std::string_view segment) {
 }
 
 }  // namespace
+
+std::array<Eigen::Vector3d, kStandardJoints.size()> ProceduralJointCentres(double t) {
+  const auto X = PerformerPose(t);
+  std::array<Eigen::Vector3d, kStandardJoints.size()> centres;
+  for (std::size_t j = 0; j < kStandardJoints.size(); ++j) {
+    centres[j] = X[static_cast<std::size_t>(StandardIndex(kStandardJoints[j].child))].p;
+  }
+  return centres;
+}
 
 io::PointRecording MakeProceduralPerformer(const MarkerSet& markers,
                                            const ProceduralOptions& options) {

@@ -5,6 +5,8 @@
 // measurement noise and seeded occlusion gaps.
 #pragma once
 
+#include <Eigen/Core>
+#include <array>
 #include <cstdint>
 
 #include "core/io/c3d.h"
@@ -24,5 +26,9 @@ struct ProceduralOptions {
 // Throws std::invalid_argument on options out of range.
 io::PointRecording MakeProceduralPerformer(const MarkerSet& markers,
                                            const ProceduralOptions& options);
+
+// The true centres of the standard joints (kStandardJoints order, mm, world) at time t seconds:
+// every joint of the performer is an exact ball joint at its child segment's origin.
+std::array<Eigen::Vector3d, kStandardJoints.size()> ProceduralJointCentres(double t);
 
 }  // namespace skel::synth

@@ -309,3 +309,41 @@ bool MarkerContext::SkeletonTransfer(int m, Eigen::Vector3d* p_WM) const {
 }
 
 }  // namespace skel::predict::internal
+
+namespace skel::predict::internal {
+
+void MarkerContext::TakeFrom(const MarkerContext& from, std::span<const int> old_of_new) {
+  const std::size_t n = clean_.size();
+  const std::size_t old_n = from.clean_.size();
+  const auto old = [&](std::size_t m) { return m < old_of_new.size() ? old_of_new[m] : -1; };
+  dt_ = from.dt_;
+  last_time_s_ = from.last_time_s_;
+  have_time_ = from.have_time_;
+  for (std::size_t p = 0; p < pairs_.size(); ++p) {
+    const int a = old(static_cast<std::size_t>(pairs_[p].first));
+    const int b = old(static_cast<std::size_t>(pairs_[p].second));
+    if (a < 0 || b < 0) continue;
+    const std::pair<int, int> key{std::min(a, b), std::max(a, b)};
+    const auto it = std::find(from.pairs_.begin(), from.pairs_.end(), key);
+    if (it != from.pairs_.end()) distances_[p] = from.distances_[static_cast<std::size_t>(it - from.pairs_.begin())];
+  }
+  for (std::size_t m = 0; m < n; ++m) {
+    const int a = old(m);
+    if (a < 0 || static_cast<std::size_t>(a) >= old_n) continue;
+    const auto oa = static_cast<std::size_t>(a);
+    previous_[m] = from.previous_[oa];
+    previous_measured_[m] = from.previous_measured_[oa];
+    has_snapshot_[m] = from.has_snapshot_[oa];
+    since_measured_[m] = from.since_measured_[oa];
+    for (std::size_t k = 0; k < n; ++k) {
+      const int b = old(k);
+      const bool ok = b >= 0 && static_cast<std::size_t>(b) < old_n;
+      snapshot_[m * n + k] = ok ? from.snapshot_[oa * old_n + static_cast<std::size_t>(b)]
+                                : Eigen::Vector3d::Zero();
+      snapshot_measured_[m * n + k] =
+          ok ? from.snapshot_measured_[oa * old_n + static_cast<std::size_t>(b)] : 0;
+    }
+  }
+}
+
+}  // namespace skel::predict::internal

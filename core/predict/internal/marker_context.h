@@ -43,6 +43,8 @@ class MarkerContext {
   // a marker going missing next frame has a snapshot of where everything was.
   void EndFrame(std::span<const MarkerEstimate> out);
   void ForgetMarker(int marker);
+  // Takes the per-marker state of `from` (see MarkerPredictor::TakeMarkerStates).
+  void TakeFrom(const MarkerContext& from, std::span<const int> old_of_new);
 
   [[nodiscard]] const MarkerInput& input(int m) const {
     return clean_[static_cast<std::size_t>(m)];

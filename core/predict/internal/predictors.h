@@ -15,8 +15,12 @@ class ContextPredictor : public MarkerPredictor {
   ContextPredictor(const MarkerSet& markers, const PredictorOptions& options)
       : options_(options), context_(markers, options) {}
   [[nodiscard]] int marker_count() const override { return context_.size(); }
+  void TakeMarkerStates(const MarkerPredictor& from, std::span<const int> old_of_new) override;
 
  protected:
+  // The part of a state transfer below the context: each predictor's own per-marker state.
+  virtual void TakeOwnStates(const ContextPredictor& from, std::span<const int> old_of_new) = 0;
+
   PredictorOptions options_;
   MarkerContext context_;
 };
@@ -34,6 +38,7 @@ class UkfPredictor final : public ContextPredictor {
 
  private:
   MarkerEstimate StepMarker(int m);
+  void TakeOwnStates(const ContextPredictor& from, std::span<const int> old_of_new) override;
 
   std::vector<MarkerFilter> filters_;
 };
@@ -55,6 +60,7 @@ class ConstantVelocityPredictor final : public ContextPredictor {
     bool initialized = false;
     Axis axis[3];
   };
+  void TakeOwnStates(const ContextPredictor& from, std::span<const int> old_of_new) override;
   std::vector<Track> tracks_;
 };
 
@@ -72,6 +78,7 @@ class FillPredictor final : public ContextPredictor {
 
  private:
   bool Transfer(int m, Eigen::Vector3d* p, MarkerState* state) const;
+  void TakeOwnStates(const ContextPredictor& from, std::span<const int> old_of_new) override;
 
   Mode mode_;
   std::vector<MarkerEstimate> last_;
