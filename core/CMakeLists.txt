@@ -14,6 +14,7 @@ add_library(skel_core
   io/internal/c3d_binary.cc
   io/recording_stats.cc
   io/marker_csv.cc
+  io/segment_csv.cc
   solver/solver.cc
   solver/skeleton.cc
   markerset/markerset.cc

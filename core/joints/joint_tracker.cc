@@ -46,7 +46,11 @@ bool JointTracker::Observe(const pose::SegmentPose& parent, const pose::SegmentP
     }
     return added;
   }
-  if (!Usable(parent) || !Usable(child)) return false;
+  // A pose with no measured marker at all rests wholly on prediction, and that prediction on
+  // this very joint (its anchors): adding it would feed the estimate back into itself.
+  if (!Usable(parent) || !Usable(child) || parent.measured == 0 || child.measured == 0) {
+    return false;
+  }
   const bool both_tracked = parent.state == pose::SegmentState::kTracked &&
                             child.state == pose::SegmentState::kTracked;
   const double weight = both_tracked ? 1.0 : options_.predicted_frame_weight;
@@ -105,13 +109,17 @@ void JointTracker::Output(const pose::SegmentPose& parent, const pose::SegmentPo
     out.state = JointState::kUninitialised;
     return;
   }
-  const auto weight_of = [this](const pose::SegmentPose& p) {
+  // A pose with no measured marker counts only when the other one is no better.
+  const auto weight_of = [this](const pose::SegmentPose& p, const pose::SegmentPose& other) {
     if (p.state == pose::SegmentState::kTracked) return options_.tracked_output_weight;
-    if (p.state == pose::SegmentState::kPredicted) return options_.predicted_output_weight;
-    return 0.0;
+    if (p.state != pose::SegmentState::kPredicted) return 0.0;
+    if (p.measured == 0 && (other.measured > 0 || other.state == pose::SegmentState::kTracked)) {
+      return 0.0;
+    }
+    return options_.predicted_output_weight;
   };
-  const double wa = weight_of(parent);
-  const double wb = mode_ == Mode::kTwoPoses ? weight_of(child) : 0.0;
+  const double wa = weight_of(parent, child);
+  const double wb = mode_ == Mode::kTwoPoses ? weight_of(child, parent) : 0.0;
   if (wa + wb > 0.0) {
     Eigen::Vector3d p = Eigen::Vector3d::Zero();
     if (wa > 0.0) p += wa * (parent.R_WS * c_A_ + parent.p_WS);

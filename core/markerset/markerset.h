@@ -49,6 +49,29 @@ inline constexpr std::array<StandardJoint, 14> kStandardJoints = {{
     {"l_ankle", "l_lower_leg", "l_foot"},
 }};
 
+// The bones of DESIGN section 4: pairs of standard joints whose distance is constant.
+struct StandardBone {
+  std::string_view from;
+  std::string_view to;
+};
+inline constexpr std::array<StandardBone, 15> kStandardBones = {{
+    {"root", "neck"},
+    {"root", "r_shoulder"},
+    {"root", "l_shoulder"},
+    {"r_shoulder", "l_shoulder"},
+    {"r_shoulder", "r_elbow"},
+    {"r_elbow", "r_wrist"},
+    {"l_shoulder", "l_elbow"},
+    {"l_elbow", "l_wrist"},
+    {"root", "r_hip"},
+    {"root", "l_hip"},
+    {"r_hip", "l_hip"},
+    {"r_hip", "r_knee"},
+    {"r_knee", "r_ankle"},
+    {"l_hip", "l_knee"},
+    {"l_knee", "l_ankle"},
+}};
+
 // A marker is named by a label or by a numeric id (a PhaseSpace LED id, or a C3D point number).
 struct MarkerKey {
   std::optional<int> id;  // set for numeric markers

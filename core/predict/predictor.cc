@@ -43,6 +43,13 @@ bool PredictorOptions::IsValid(std::string* why) const {
          Check(positive(ray_sigma_mm), why, Field("ray_sigma_mm", ray_sigma_mm, "must be > 0")) &&
          Check(positive(joint_anchor_sigma_mm), why,
                Field("joint_anchor_sigma_mm", joint_anchor_sigma_mm, "must be > 0")) &&
+         Check(positive(anchor_prior_sigma_floor_mm), why,
+               Field("anchor_prior_sigma_floor_mm", anchor_prior_sigma_floor_mm, "must be > 0")) &&
+         Check(std::isfinite(anchor_prior_sigma_growth_mm_per_s) &&
+                   anchor_prior_sigma_growth_mm_per_s >= 0,
+               why,
+               Field("anchor_prior_sigma_growth_mm_per_s", anchor_prior_sigma_growth_mm_per_s,
+                     "must be >= 0")) &&
          Check(positive(skeleton_sigma_floor_mm), why,
                Field("skeleton_sigma_floor_mm", skeleton_sigma_floor_mm, "must be > 0")) &&
          Check(std::isfinite(skeleton_sigma_growth_mm_per_s) && skeleton_sigma_growth_mm_per_s >= 0,

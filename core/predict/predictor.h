@@ -53,6 +53,10 @@ struct PredictorOptions {
   // A joint centre given as an anchor (MarkerPredictor::SetAnchors): the sigma of the marker's
   // distance from it (skin motion and the centre's own error).
   double joint_anchor_sigma_mm = 5.0;
+  // The anchors' prior (the hidden segment's last pose carried by its joint centres): its sigma
+  // grows from the floor by this much per second since the marker was seen.
+  double anchor_prior_sigma_floor_mm = 4.0;
+  double anchor_prior_sigma_growth_mm_per_s = 4.0;
   MarkerFilter::Options filter;
   // The constant-velocity baseline's white-acceleration spectral density (mm^2/s^3).
   double cv_acceleration_psd = 1.0e7;
@@ -73,10 +77,15 @@ struct PredictorCounters {
 // A point at a known distance from a marker this frame: the centre of a joint between the
 // marker's segment, wholly hidden, and a neighbour still tracked (DESIGN 3.1 item 5). The centre
 // is fixed in the hidden segment, so its distance to each of the segment's markers is constant.
+// With it may come a prior for the marker: where the hidden segment's last pose, carried along by
+// its joint centres, puts the marker now. It replaces the nearest tracked segment's rigid motion
+// as the marker's position prior (same sigma).
 struct JointAnchor {
   int marker = -1;
   Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  // the centre this frame, mm
   double distance_mm = 0.0;
+  bool has_prior = false;
+  Eigen::Vector3d prior_W = Eigen::Vector3d::Zero();
 };
 
 class MarkerPredictor {

@@ -28,6 +28,8 @@ const Setting kSettings[] = {
     {"ray_sigma_mm", &PredictorOptions::ray_sigma_mm},
     {"skeleton_sigma_floor_mm", &PredictorOptions::skeleton_sigma_floor_mm},
     {"joint_anchor_sigma_mm", &PredictorOptions::joint_anchor_sigma_mm},
+    {"anchor_prior_sigma_floor_mm", &PredictorOptions::anchor_prior_sigma_floor_mm},
+    {"anchor_prior_sigma_growth_mm_per_s", &PredictorOptions::anchor_prior_sigma_growth_mm_per_s},
     {"skeleton_sigma_growth_mm_per_s", &PredictorOptions::skeleton_sigma_growth_mm_per_s},
     {"skeleton_prior_below_neighbours", &PredictorOptions::skeleton_prior_below_neighbours},
     {"filter.reinitialize_after_gated_s", &MarkerFilter::Options::reinitialize_after_gated_s},

@@ -76,11 +76,21 @@ MarkerEstimate UkfPredictor::StepMarker(int m) {
         information += 1.0 / (s * s);
         weighted += p / (s * s);
       }
+      // A prior from the hidden segment's own pose, carried by its joint centres, if given.
+      const JointAnchor* anchor_prior = nullptr;
+      for (const JointAnchor& a : anchors_) {
+        if (a.marker > m) break;
+        if (a.marker == m && a.has_prior) anchor_prior = &a;
+      }
+      if (anchor_prior != nullptr) p = anchor_prior->prior_W;
       if (neighbours < options_.skeleton_prior_below_neighbours &&
-          context_.SkeletonTransfer(m, &p)) {
-        const double s =
-            options_.skeleton_sigma_floor_mm +
-            options_.skeleton_sigma_growth_mm_per_s * context_.seconds_since_measured(m);
+          (anchor_prior != nullptr || context_.SkeletonTransfer(m, &p))) {
+        const double since = context_.seconds_since_measured(m);
+        const double s = anchor_prior != nullptr
+                             ? options_.anchor_prior_sigma_floor_mm +
+                                   options_.anchor_prior_sigma_growth_mm_per_s * since
+                             : options_.skeleton_sigma_floor_mm +
+                                   options_.skeleton_sigma_growth_mm_per_s * since;
         information += 1.0 / (s * s);
         weighted += p / (s * s);
         constrained = MarkerState::kSkeleton;

@@ -1,5 +1,6 @@
 #include "core/solver/skeleton.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cstdio>
 #include <queue>
@@ -153,6 +154,16 @@ std::span<const predict::JointAnchor> SkeletonTracker::PrepareAnchors(const Mark
     bool any_measured = false;
     for (int m : markers) any_measured = any_measured || in.markers[At(m)].measured;
     if (any_measured) continue;
+    // The segment's joints to neighbours posed from measured markers: centre in the hidden
+    // segment's frame (c_S; unknown for a sphere-fitted joint) and in the world now (c_W).
+    struct Found {
+      int joint;
+      int neighbour;
+      Eigen::Vector3d c_S, c_W;
+    };
+    std::array<Found, 2> found{};
+    int count = 0;
+    const std::size_t first_anchor = anchors_.size();
     for (int j : segment_joints_[s]) {
       const joints::JointTracker& jt = joint_trackers_[At(j)];
       if (!jt.converged()) continue;
@@ -163,8 +174,10 @@ std::span<const predict::JointAnchor> SkeletonTracker::PrepareAnchors(const Mark
       PosePrepared(neighbour, in);
       if (prepared_[At(neighbour)] != 1) continue;
       const pose::HornResult& pose = prepared_pose_[At(neighbour)];
-      const Eigen::Vector3d c_W =
-          pose.Apply(hidden_is_child ? jt.c_parent() : jt.c_child());
+      const Eigen::Vector3d c_W = pose.Apply(hidden_is_child ? jt.c_parent() : jt.c_child());
+      if (!sphere && count < 2) {
+        found[At(count++)] = {j, neighbour, hidden_is_child ? jt.c_child() : jt.c_parent(), c_W};
+      }
       for (std::size_t k = 0; k < markers.size(); ++k) {
         double distance = -1.0;
         if (!sphere) {
@@ -176,8 +189,39 @@ std::span<const predict::JointAnchor> SkeletonTracker::PrepareAnchors(const Mark
           }
         }
         if (distance > 0.0 && anchors_.size() < anchors_.capacity()) {
-          anchors_.push_back({markers[k], c_W, distance});
+          anchors_.push_back({markers[k], c_W, distance, false, Eigen::Vector3d::Zero()});
         }
+      }
+    }
+    // The prior: the segment's last pose, moved so that its joint centres land where they are
+    // now.
+    const pose::SegmentPose& last = poses_[s];
+    if (count == 0 || !Usable(last)) continue;
+    // First the rotation of the neighbour across the parent joint (else the other one) since the
+    // last frame, as if the joint had not moved; then, with two centres, the smallest rotation
+    // that turns the line between them onto where it is now.
+    const int lead = count == 2 && found[1].joint == parent_joint_[s] ? 1 : 0;
+    Eigen::Matrix3d R = last.R_WS;
+    const pose::SegmentPose& neighbour_last = poses_[At(found[At(lead)].neighbour)];
+    if (Usable(neighbour_last)) {
+      R = prepared_pose_[At(found[At(lead)].neighbour)].R_CA * neighbour_last.R_WS.transpose() *
+          last.R_WS;
+    }
+    if (count == 2) {
+      const Eigen::Vector3d before = R * (found[1].c_S - found[0].c_S);
+      const Eigen::Vector3d now = found[1].c_W - found[0].c_W;
+      if (before.norm() > 1e-6 && now.norm() > 1e-6) {
+        R = Eigen::Quaterniond::FromTwoVectors(before, now).toRotationMatrix() * R;
+      }
+    }
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    for (int i = 0; i < count; ++i) p += found[At(i)].c_W - R * found[At(i)].c_S;
+    p /= count;
+    for (std::size_t a = first_anchor; a < anchors_.size(); ++a) {
+      for (std::size_t k = 0; k < markers.size(); ++k) {
+        if (markers[k] != anchors_[a].marker) continue;
+        anchors_[a].has_prior = true;
+        anchors_[a].prior_W = R * tracker.reference(static_cast<int>(k)) + p;
       }
     }
   }

@@ -32,6 +32,10 @@ Solver::Solver(const MarkerSet& markers, const SolverOptions& options)
 const SolvedFrame& Solver::Step(const MarkerFrame& in) {
   out_.frame = in.frame;
   out_.time_s = in.time_s;
+  if (!options_.solve_skeleton) {
+    predictor_->Step(in, out_.markers);
+    return out_;
+  }
   if (options_.joint_anchors) predictor_->SetAnchors(skeleton_.PrepareAnchors(in));
   predictor_->Step(in, out_.markers);
   predictor_->SetAnchors({});

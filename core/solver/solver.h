@@ -22,6 +22,8 @@ namespace skel {
 struct SolverOptions {
   std::string predictor = "ukf";  // see predict::PredictorNames()
   predict::PredictorOptions prediction;
+  // Segment poses and joint centres; false: marker prediction only (benchmarks, baselines).
+  bool solve_skeleton = true;
   SkeletonOptions skeleton;
   // Joint centres as anchors of wholly hidden segments (the UKF only; the baselines ignore them).
   bool joint_anchors = true;

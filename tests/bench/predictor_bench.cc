@@ -1,6 +1,7 @@
 // Per-frame marker prediction for the 47-marker PhaseSpace suit (DESIGN 3.1 target: under 30 us
-// per frame), on the procedural performer with occlusion gaps, for every predictor. Reports
-// Google Benchmark's mean plus the median, p99 and max of the individual frame times.
+// per frame), on the procedural performer with occlusion gaps, for every predictor; and the whole
+// solver (prediction, segment poses, joint centres; target under 50 us). Reports Google
+// Benchmark's mean plus the median, p99 and max of the individual frame times.
 //   build/release/tests/predictor_bench --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 
@@ -17,7 +18,7 @@ namespace {
 
 MarkerSet Suit() { return testing::PhaseSpaceSuit(); }
 
-void BM_PredictFrame(benchmark::State& state, const char* predictor) {
+void BM_Frame(benchmark::State& state, const char* predictor, bool skeleton) {
   const MarkerSet suit = Suit();
   synth::ProceduralOptions o;
   o.seconds = 60;
@@ -29,6 +30,7 @@ void BM_PredictFrame(benchmark::State& state, const char* predictor) {
     FillMarkerFrame(rec, binding, f, frames[static_cast<std::size_t>(f)]);
   SolverOptions options;
   options.predictor = predictor;
+  options.solve_skeleton = skeleton;
   Solver solver(suit, options);
   std::vector<double> ns;
   ns.reserve(1 << 20);
@@ -54,6 +56,14 @@ void BM_PredictFrame(benchmark::State& state, const char* predictor) {
   state.counters["markers"] = static_cast<double>(suit.markers().size());
 }
 
+void BM_PredictFrame(benchmark::State& state, const char* predictor) {
+  BM_Frame(state, predictor, false);
+}
+void BM_SolveFrame(benchmark::State& state, const char* predictor) {
+  BM_Frame(state, predictor, true);
+}
+
+BENCHMARK_CAPTURE(BM_SolveFrame, ukf, "ukf")->MinTime(2.0);
 BENCHMARK_CAPTURE(BM_PredictFrame, ukf, "ukf")->MinTime(2.0);
 BENCHMARK_CAPTURE(BM_PredictFrame, hold, "hold")->MinTime(0.5);
 BENCHMARK_CAPTURE(BM_PredictFrame, cv, "cv")->MinTime(0.5);
