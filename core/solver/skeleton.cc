@@ -114,6 +114,9 @@ SkeletonTracker::SkeletonTracker(const MarkerSet& markers, const SkeletonOptions
   }
   anchors_.reserve(anchor_capacity);
   prepared_.assign(At(n), 0);
+  hidden_lead_.assign(At(n), -1);
+  hidden_R_S_.assign(At(n), Eigen::Matrix3d::Identity());
+  hidden_R_N_.assign(At(n), Eigen::Matrix3d::Identity());
   prepared_pose_.resize(At(n));
 }
 
@@ -153,7 +156,10 @@ std::span<const predict::JointAnchor> SkeletonTracker::PrepareAnchors(const Mark
     const auto& markers = segment_markers_[s];
     bool any_measured = false;
     for (int m : markers) any_measured = any_measured || in.markers[At(m)].measured;
-    if (any_measured) continue;
+    if (any_measured) {
+      hidden_lead_[s] = -1;
+      continue;
+    }
     // The segment's joints to neighbours posed from measured markers: centre in the hidden
     // segment's frame (c_S; unknown for a sphere-fitted joint) and in the world now (c_W).
     struct Found {
@@ -195,18 +201,25 @@ std::span<const predict::JointAnchor> SkeletonTracker::PrepareAnchors(const Mark
     }
     // The prior: the segment's last pose, moved so that its joint centres land where they are
     // now.
-    const pose::SegmentPose& last = poses_[s];
-    if (count == 0 || !Usable(last)) continue;
     // First the rotation of the neighbour across the parent joint (else the other one) since the
-    // last frame, as if the joint had not moved; then, with two centres, the smallest rotation
-    // that turns the line between them onto where it is now.
+    // segment was hidden, as if the joint had not moved; then, with two centres, the smallest
+    // rotation that turns the line between them onto where it is now. The rotations are taken
+    // from a snapshot of the last frame before the segment was hidden (or before the lead
+    // neighbour changed), never from the segment's own predicted poses since: those rest on
+    // this prior, and chaining them would let the prediction drift away with itself.
+    if (count == 0) continue;
     const int lead = count == 2 && found[1].joint == parent_joint_[s] ? 1 : 0;
-    Eigen::Matrix3d R = last.R_WS;
-    const pose::SegmentPose& neighbour_last = poses_[At(found[At(lead)].neighbour)];
-    if (Usable(neighbour_last)) {
-      R = prepared_pose_[At(found[At(lead)].neighbour)].R_CA * neighbour_last.R_WS.transpose() *
-          last.R_WS;
+    const int lead_neighbour = found[At(lead)].neighbour;
+    if (hidden_lead_[s] != found[At(lead)].joint) {
+      const pose::SegmentPose& last = poses_[s];
+      const pose::SegmentPose& neighbour_last = poses_[At(lead_neighbour)];
+      if (!Usable(last) || !Usable(neighbour_last)) continue;
+      hidden_lead_[s] = found[At(lead)].joint;
+      hidden_R_S_[s] = last.R_WS;
+      hidden_R_N_[s] = neighbour_last.R_WS;
     }
+    Eigen::Matrix3d R = prepared_pose_[At(lead_neighbour)].R_CA * hidden_R_N_[s].transpose() *
+                        hidden_R_S_[s];
     if (count == 2) {
       const Eigen::Vector3d before = R * (found[1].c_S - found[0].c_S);
       const Eigen::Vector3d now = found[1].c_W - found[0].c_W;
@@ -301,6 +314,7 @@ void SkeletonTracker::ResetSegment(int segment) {
   if (segment < 0 || At(segment) >= trackers_.size()) return;
   trackers_[At(segment)].Reset();
   poses_[At(segment)] = {};
+  hidden_lead_[At(segment)] = -1;
   has_joint_point_[At(segment)] = 0;
   for (int j : segment_joints_[At(segment)]) ResetJoint(j);
 }

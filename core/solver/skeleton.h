@@ -112,6 +112,11 @@ class SkeletonTracker {
   std::vector<predict::JointAnchor> anchors_;
   std::vector<char> prepared_;  // 0 not tried, 1 posed, 2 not posable
   std::vector<pose::HornResult> prepared_pose_;
+  // Per hidden segment: the joint whose neighbour leads its prior (-1: not hidden), and the
+  // segment's and that neighbour's orientations in the last frame before.
+  std::vector<int> hidden_lead_;
+  std::vector<Eigen::Matrix3d> hidden_R_S_;
+  std::vector<Eigen::Matrix3d> hidden_R_N_;
 };
 
 }  // namespace skel

@@ -35,6 +35,7 @@ struct EvalOptions {
   std::vector<std::string> predictors;
   std::vector<std::string> settings;
   bool per_gap = false;
+  bool no_joint_anchors = false;
 };
 
 // Per gap and method: sum of squared errors and count, for --per-gap.
@@ -144,6 +145,9 @@ void Run(EvalOptions o) {
       options.predictor = name;
       options.prediction.rate_hz = rec.rate_hz;
       ApplyPredictorSettings(o.settings, options.prediction);
+      // The baselines ignore joint anchors: their markers do not depend on the skeleton.
+      options.solve_skeleton = name == "ukf";
+      options.joint_anchors = !o.no_joint_anchors;
       Solver solver(markers, options);
       const bool timed = name == o.predictors.front();
       for (int f = 0; f < rec.frame_count; ++f) {
@@ -253,6 +257,8 @@ void RegisterEval(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--json", o->json, "Also write the results as JSON");
   cmd->add_flag("--per-gap", o->per_gap, "Also print the RMSE of every gap for every method");
+  cmd->add_flag("--no-joint-anchors", o->no_joint_anchors,
+                "Do not give the UKF the joint centres of hidden segments (an ablation)");
   std::vector<std::string> names;
   for (auto n : predict::PredictorNames()) names.emplace_back(n);
   cmd->add_option("--predictors", o->predictors,
