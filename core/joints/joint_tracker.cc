@@ -11,14 +11,25 @@ const char* ToString(JointTracker::Mode mode) {
 
 JointTracker::JointTracker(Mode mode, std::span<const int> child_markers,
                            const JointTrackerOptions& options)
-    : mode_(mode), options_(options) {
+    : mode_(mode), options_(options), child_list_(child_markers.begin(), child_markers.end()) {
   for (auto& e : estimators_) e = CorEstimator(options.estimator);
   if (mode_ == Mode::kSphere) {
     sphere_count_ = static_cast<int>(
-        std::min<std::size_t>(child_markers.size(), static_cast<std::size_t>(kMaxSphereMarkers)));
-    for (int k = 0; k < sphere_count_; ++k) {
-      child_markers_[static_cast<std::size_t>(k)] = child_markers[static_cast<std::size_t>(k)];
+        std::min<std::size_t>(child_list_.size(), static_cast<std::size_t>(kMaxSphereMarkers)));
+    for (int k = 0; k < sphere_count_; ++k) sphere_slot_[static_cast<std::size_t>(k)] = k;
+  }
+}
+
+void JointTracker::UseSphere(std::span<const int> slots) {
+  Reset();
+  mode_ = Mode::kSphere;
+  sphere_count_ = 0;
+  for (int slot : slots) {
+    if (sphere_count_ == kMaxSphereMarkers || slot < 0 ||
+        static_cast<std::size_t>(slot) >= child_list_.size()) {
+      continue;
     }
+    sphere_slot_[static_cast<std::size_t>(sphere_count_++)] = slot;
   }
 }
 
@@ -37,7 +48,7 @@ bool JointTracker::Observe(const pose::SegmentPose& parent, const pose::SegmentP
     if (parent.state != pose::SegmentState::kTracked) return false;
     bool added = false;
     for (int k = 0; k < sphere_count_; ++k) {
-      const MarkerEstimate& e = estimates[static_cast<std::size_t>(child_markers_[k])];
+      const MarkerEstimate& e = estimates[static_cast<std::size_t>(sphere_marker(k))];
       if (e.state != MarkerState::kMeasured) continue;
       added = estimators_[static_cast<std::size_t>(k)].AddPoint(parent.R_WS, parent.p_WS,
                                                                 e.p_WM, 1.0) ==
@@ -76,6 +87,7 @@ void JointTracker::Solve() {
     convergence_ = std::max(0.0, weakest) / options_.estimator.min_eigenvalue;
     if (s.converged) {
       converged_ = true;
+      ++revision_;
       c_A_ = s.c_A;
       c_B_ = s.c_B;
     }
@@ -95,6 +107,7 @@ void JointTracker::Solve() {
                      : 0.0;
   if (!all) return;
   converged_ = true;
+  ++revision_;
   c_A_ = sum / sphere_count_;
   for (int k = 0; k < sphere_count_; ++k) {
     // Each marker's own sphere radius: its constant distance from the centre.
@@ -132,9 +145,9 @@ void JointTracker::Output(const pose::SegmentPose& parent, const pose::SegmentPo
 }
 
 void JointTracker::CopyStateFrom(const JointTracker& other) {
-  const auto markers = child_markers_;
+  std::vector<int> markers = std::move(child_list_);
   *this = other;
-  child_markers_ = markers;
+  child_list_ = std::move(markers);
 }
 
 void JointTracker::Reset() {

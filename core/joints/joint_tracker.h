@@ -27,6 +27,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <span>
+#include <vector>
 
 #include "core/frame.h"
 #include "core/joints/cor_estimator.h"
@@ -47,8 +48,19 @@ class JointTracker {
   enum class Mode : std::uint8_t { kTwoPoses, kSphere };
   static constexpr int kMaxSphereMarkers = 2;
 
-  // `child_markers`: the child's marker indices into the frame's estimates (used by kSphere).
+  // `child_markers`: the child's marker indices into the frame's estimates. kSphere uses the
+  // first kMaxSphereMarkers of them until UseSphere picks others.
   JointTracker(Mode mode, std::span<const int> child_markers, const JointTrackerOptions& options);
+
+  // Switches to kSphere (forgetting everything) on the child's markers at these positions in
+  // its list: for a child whose markers are (nearly) collinear, which cannot be posed alone.
+  void UseSphere(std::span<const int> slots);
+  // Back to kTwoPoses (forgetting everything).
+  void UseTwoPoses() {
+    Reset();
+    mode_ = Mode::kTwoPoses;
+    sphere_count_ = 0;
+  }
 
   // Feeds one frame. Returns true when the sums changed (a Solve is due).
   bool Observe(const pose::SegmentPose& parent, const pose::SegmentPose& child,
@@ -73,7 +85,13 @@ class JointTracker {
     return radius_[static_cast<std::size_t>(k)];
   }
   [[nodiscard]] int sphere_marker_count() const { return sphere_count_; }
-  [[nodiscard]] int sphere_marker(int k) const { return child_markers_[static_cast<std::size_t>(k)]; }
+  // kSphere: the position of sphere marker k in the child's marker list.
+  [[nodiscard]] int sphere_slot(int k) const { return sphere_slot_[static_cast<std::size_t>(k)]; }
+  // Counts the Solves that changed the estimate (so users can refresh what they derived).
+  [[nodiscard]] int revision() const { return revision_; }
+  [[nodiscard]] int sphere_marker(int k) const {
+    return child_list_[static_cast<std::size_t>(sphere_slot_[static_cast<std::size_t>(k)])];
+  }
   [[nodiscard]] const CorEstimator& estimator(int k = 0) const {
     return estimators_[static_cast<std::size_t>(k)];
   }
@@ -90,7 +108,8 @@ class JointTracker {
 
   Mode mode_;
   JointTrackerOptions options_;
-  std::array<int, kMaxSphereMarkers> child_markers_{};
+  std::vector<int> child_list_;                    // the child's markers
+  std::array<int, kMaxSphereMarkers> sphere_slot_{};  // kSphere: positions in child_list_
   int sphere_count_ = 0;
   std::array<CorEstimator, kMaxSphereMarkers> estimators_;
   // Hinge prior: running sums of the centroid midpoint in each frame.
@@ -99,6 +118,7 @@ class JointTracker {
   double prior_weight_ = 0.0;
 
   bool converged_ = false;
+  int revision_ = 0;
   double convergence_ = 0.0;
   Eigen::Vector3d c_A_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d c_B_ = Eigen::Vector3d::Zero();

@@ -1,5 +1,6 @@
 #include "core/solver/skeleton.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cstdio>
@@ -51,6 +52,8 @@ bool SkeletonOptions::IsValid(std::string* why) const {
     problem = "max_solves_per_frame must be >= 1";
   } else if (!(joint_point_weight > 0.0)) {
     problem = "joint_point_weight must be > 0";
+  } else if (!(collinear_spread_mm2 >= 0.0)) {
+    problem = "collinear_spread_mm2 must be >= 0";
   } else {
     return true;
   }
@@ -107,7 +110,13 @@ SkeletonTracker::SkeletonTracker(const MarkerSet& markers, const SkeletonOptions
   joints_.resize(joints.size());
   pending_solve_.assign(joints.size(), 0);
   has_joint_point_.assign(At(n), 0);
+  needs_joint_point_.assign(At(n), 0);
+  collinear_checked_.assign(At(n), 0);
+  for (int s = 0; s < n; ++s) {
+    needs_joint_point_[At(s)] = parent_joint_[At(s)] >= 0 && segment_markers_[At(s)].size() < 3;
+  }
   joint_point_S_.assign(At(n), Eigen::Vector3d::Zero());
+  joint_point_revision_.assign(At(n), 0);
   std::size_t anchor_capacity = 0;
   for (int s = 0; s < n; ++s) {
     anchor_capacity += segment_markers_[At(s)].size() * segment_joints_[At(s)].size();
@@ -126,7 +135,7 @@ void SkeletonTracker::PosePrepared(int segment, const MarkerFrame& in) {
   state = 2;
   const pose::SegmentTracker& tracker = trackers_[At(segment)];
   const auto& markers = segment_markers_[At(segment)];
-  if (!tracker.initialized() || markers.size() < 3) return;
+  if (!tracker.initialized() || needs_joint_point_[At(segment)] != 0) return;
   std::array<Eigen::Vector3d, pose::kMaxHornPoints> a;
   std::array<Eigen::Vector3d, pose::kMaxHornPoints> b;
   int count = 0;
@@ -250,7 +259,7 @@ std::span<const predict::JointAnchor> SkeletonTracker::PrepareAnchors(const Mark
 void SkeletonTracker::UpdateJointPoint(int segment, std::span<const MarkerEstimate> estimates) {
   pose::SegmentTracker& tracker = trackers_[At(segment)];
   const int j = parent_joint_[At(segment)];
-  if (j < 0 || segment_markers_[At(segment)].size() >= 3) return;
+  if (j < 0 || needs_joint_point_[At(segment)] == 0) return;
   const joints::JointTracker& jt = joint_trackers_[At(j)];
   const pose::SegmentPose& parent = poses_[At(joint_parent_[At(j)])];
   if (!jt.converged() || !Usable(parent)) {
@@ -262,27 +271,125 @@ void SkeletonTracker::UpdateJointPoint(int segment, std::span<const MarkerEstima
     // Fix the centre in the segment's frame once, from a frame in which both markers are
     // measured and the parent is tracked: the smallest rotation of the two-marker reference
     // onto the markers sets the roll about their line that the third point then keeps.
+    // The two measured markers farthest apart in the reference.
     const auto& markers = segment_markers_[At(segment)];
-    if (markers.size() != 2 || !tracker.initialized() ||
+    if (markers.size() < 2 || !tracker.initialized() ||
         parent.state != pose::SegmentState::kTracked) {
+      tracker.SetExtraPoint(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.0);
       return;
     }
-    const MarkerEstimate& m0 = estimates[At(markers[0])];
-    const MarkerEstimate& m1 = estimates[At(markers[1])];
-    if (m0.state != MarkerState::kMeasured || m1.state != MarkerState::kMeasured) return;
+    int a = -1, b = -1;
+    double widest = 0.0;
+    for (std::size_t i = 0; i < markers.size(); ++i) {
+      if (estimates[At(markers[i])].state != MarkerState::kMeasured) continue;
+      for (std::size_t k = i + 1; k < markers.size(); ++k) {
+        if (estimates[At(markers[k])].state != MarkerState::kMeasured) continue;
+        const double d = (tracker.reference(static_cast<int>(i)) -
+                          tracker.reference(static_cast<int>(k)))
+                             .norm();
+        if (d > widest) {
+          widest = d;
+          a = static_cast<int>(i);
+          b = static_cast<int>(k);
+        }
+      }
+    }
+    if (a < 0) {
+      tracker.SetExtraPoint(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.0);
+      return;
+    }
     const pose::HornResult two =
-        pose::TwoPointTransfer(tracker.reference(0), tracker.reference(1), m0.p_WM, m1.p_WM);
-    if (!two.ok) return;
+        pose::TwoPointTransfer(tracker.reference(a), tracker.reference(b),
+                               estimates[At(markers[At(a)])].p_WM,
+                               estimates[At(markers[At(b)])].p_WM);
+    if (!two.ok) {
+      tracker.SetExtraPoint(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.0);
+      return;
+    }
     joint_point_S_[At(segment)] = two.R_CA.transpose() * (c_W - two.t);
+    joint_point_revision_[At(segment)] = jt.revision();
     has_joint_point_[At(segment)] = 1;
   }
+  if (joint_point_revision_[At(segment)] != jt.revision()) RefreshJointPoint(segment);
   tracker.SetExtraPoint(joint_point_S_[At(segment)], c_W, options_.joint_point_weight);
+}
+
+// The parent joint re-solved: move the centre's position in the segment's frame to the new
+// sphere radii of the two sphere markers, keeping its angle about the line through them (the
+// roll that fixed the frame).
+void SkeletonTracker::RefreshJointPoint(int segment) {
+  const joints::JointTracker& jt = joint_trackers_[At(parent_joint_[At(segment)])];
+  joint_point_revision_[At(segment)] = jt.revision();
+  if (jt.mode() != joints::JointTracker::Mode::kSphere || jt.sphere_marker_count() < 2) return;
+  const pose::SegmentTracker& tracker = trackers_[At(segment)];
+  const Eigen::Vector3d a = tracker.reference(jt.sphere_slot(0));
+  const Eigen::Vector3d b = tracker.reference(jt.sphere_slot(1));
+  const double ra = jt.sphere_radius(0);
+  const double rb = jt.sphere_radius(1);
+  const Eigen::Vector3d axis = b - a;
+  const double length = axis.norm();
+  if (!(length > 1.0) || !(ra > 0.0) || !(rb > 0.0)) return;
+  const Eigen::Vector3d u = axis / length;
+  const double along = (ra * ra - rb * rb + length * length) / (2.0 * length);
+  const double h2 = ra * ra - along * along;
+  Eigen::Vector3d old = joint_point_S_[At(segment)] - a;
+  Eigen::Vector3d perpendicular = old - old.dot(u) * u;
+  if (!(h2 > 0.0) || !(perpendicular.norm() > 1e-6)) return;  // spheres do not meet: keep
+  perpendicular.normalize();
+  joint_point_S_[At(segment)] = a + along * u + std::sqrt(h2) * perpendicular;
+}
+
+void SkeletonTracker::CheckCollinear(int segment) {
+  collinear_checked_[At(segment)] = 1;
+  const auto& markers = segment_markers_[At(segment)];
+  const int j = parent_joint_[At(segment)];
+  if (j < 0 || markers.size() < 3 || needs_joint_point_[At(segment)] != 0) return;
+  const pose::SegmentTracker& tracker = trackers_[At(segment)];
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (int k = 0; k < tracker.marker_count(); ++k) {
+    scatter += tracker.reference(k) * tracker.reference(k).transpose();  // centred already
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen;
+  eigen.computeDirect(scatter / static_cast<double>(markers.size()), Eigen::EigenvaluesOnly);
+  if (!(eigen.eigenvalues()(1) < options_.collinear_spread_mm2)) return;
+  joints::JointTracker& jt = joint_trackers_[At(j)];
+  if (jt.converged()) return;  // a converged estimate (a replaced marker set) stays
+  needs_joint_point_[At(segment)] = 1;
+  // Sphere-fit the two markers farthest from the parent's origin: the largest spheres.
+  const pose::SegmentPose& parent = poses_[At(joint_parent_[At(j)])];
+  std::array<int, 2> slots = {static_cast<int>(markers.size()) - 2,
+                              static_cast<int>(markers.size()) - 1};
+  if (Usable(parent)) {
+    std::array<double, 2> far = {-1.0, -1.0};
+    for (int k = 0; k < tracker.marker_count(); ++k) {
+      const Eigen::Vector3d p_W = poses_[At(segment)].R_WS * tracker.reference(k) +
+                                  poses_[At(segment)].p_WS;
+      const double d = (p_W - parent.p_WS).norm();
+      if (d > far[0]) {
+        far[1] = far[0];
+        slots[1] = slots[0];
+        far[0] = d;
+        slots[0] = k;
+      } else if (d > far[1]) {
+        far[1] = d;
+        slots[1] = k;
+      }
+    }
+  }
+  jt.UseSphere(slots);
+  pending_solve_[At(j)] = 0;
 }
 
 void SkeletonTracker::Update(std::span<const MarkerEstimate> estimates) {
   for (int s : order_) {
     UpdateJointPoint(s, estimates);
     poses_[At(s)] = trackers_[At(s)].Update(estimates);
+    if (collinear_checked_[At(s)] == 0 && trackers_[At(s)].initialized()) CheckCollinear(s);
+    // Without its joint's centre the pose of such a segment is undetermined about its line.
+    if (needs_joint_point_[At(s)] != 0 && has_joint_point_[At(s)] == 0 &&
+        poses_[At(s)].state != pose::SegmentState::kWaiting) {
+      poses_[At(s)].state = pose::SegmentState::kUnposed;
+    }
   }
   const int joint_count = static_cast<int>(joint_trackers_.size());
   for (int j = 0; j < joint_count; ++j) {
@@ -316,6 +423,14 @@ void SkeletonTracker::ResetSegment(int segment) {
   poses_[At(segment)] = {};
   hidden_lead_[At(segment)] = -1;
   has_joint_point_[At(segment)] = 0;
+  // A segment made to need its joint's centre by collinear markers is checked again.
+  const int parent = parent_joint_[At(segment)];
+  if (collinear_checked_[At(segment)] != 0 && needs_joint_point_[At(segment)] != 0 &&
+      segment_markers_[At(segment)].size() >= 3 && parent >= 0) {
+    needs_joint_point_[At(segment)] = 0;
+    joint_trackers_[At(parent)].UseTwoPoses();
+  }
+  collinear_checked_[At(segment)] = 0;
   for (int j : segment_joints_[At(segment)]) ResetJoint(j);
 }
 
@@ -340,7 +455,7 @@ void SkeletonTracker::ResetJoint(int joint) {
 
 WaitingFor SkeletonTracker::segment_waiting(int s) const {
   if (!trackers_[At(s)].initialized()) return WaitingFor::kMarkers;
-  if (segment_markers_[At(s)].size() < 3 && has_joint_point_[At(s)] == 0) {
+  if (needs_joint_point_[At(s)] != 0 && has_joint_point_[At(s)] == 0) {
     return WaitingFor::kParentJoint;
   }
   return WaitingFor::kNothing;
@@ -404,7 +519,10 @@ void SkeletonTracker::TakeStateFrom(const SkeletonTracker& from, const MarkerSet
     trackers_[s].CopyStateFrom(from.trackers_[At(*old)]);
     poses_[s] = from.poses_[At(*old)];
     has_joint_point_[s] = from.has_joint_point_[At(*old)];
+    needs_joint_point_[s] = from.needs_joint_point_[At(*old)];
+    collinear_checked_[s] = from.collinear_checked_[At(*old)];
     joint_point_S_[s] = from.joint_point_S_[At(*old)];
+    joint_point_revision_[s] = from.joint_point_revision_[At(*old)];
   }
   for (std::size_t j = 0; j < joint_trackers_.size(); ++j) {
     const int p = old_of_new[At(joint_parent_[j])];

@@ -39,6 +39,11 @@ struct SkeletonOptions {
   int max_solves_per_frame = 3;
   // Horn weight of the parent joint's centre as the third point of a two-marker segment.
   double joint_point_weight = 1.0;
+  // A segment of three or more markers whose reference is this close to a line (second
+  // eigenvalue of the markers' scatter about their centroid, per marker, mm^2) is posed like a
+  // two-marker segment: with its parent joint's centre, found by a sphere fit. The CMU limb
+  // triads (SHO UPA ELB, KNE SHN ANK) are 2-16 mm off their line.
+  double collinear_spread_mm2 = 200.0;
 
   bool IsValid(std::string* why) const;
 };
@@ -89,6 +94,8 @@ class SkeletonTracker {
  private:
   void PosePrepared(int segment, const MarkerFrame& in);
   void UpdateJointPoint(int segment, std::span<const MarkerEstimate> estimates);
+  void CheckCollinear(int segment);
+  void RefreshJointPoint(int segment);
 
   SkeletonOptions options_;
   std::vector<std::vector<int>> segment_markers_;
@@ -104,9 +111,13 @@ class SkeletonTracker {
   std::vector<char> pending_solve_;
   int solve_cursor_ = 0;
 
-  // Two-marker segments: the parent joint's centre in the segment's frame, once fixed.
+  // Segments posed with their parent joint's centre (fewer than three markers, or collinear
+  // ones), and that centre in the segment's frame once fixed.
+  std::vector<char> needs_joint_point_;
+  std::vector<char> collinear_checked_;
   std::vector<char> has_joint_point_;
   std::vector<Eigen::Vector3d> joint_point_S_;
+  std::vector<int> joint_point_revision_;  // the parent joint's revision it was derived from
 
   // Anchors: the per-frame list, and the poses of neighbours from measured markers only.
   std::vector<predict::JointAnchor> anchors_;
