@@ -135,10 +135,22 @@ void SkeletonTracker::PosePrepared(int segment, const MarkerFrame& in) {
   state = 2;
   const pose::SegmentTracker& tracker = trackers_[At(segment)];
   const auto& markers = segment_markers_[At(segment)];
-  if (!tracker.initialized() || needs_joint_point_[At(segment)] != 0) return;
+  if (!tracker.initialized()) return;
   std::array<Eigen::Vector3d, pose::kMaxHornPoints> a;
   std::array<Eigen::Vector3d, pose::kMaxHornPoints> b;
   int count = 0;
+  if (needs_joint_point_[At(segment)] != 0) {
+    // Posed with its parent joint's centre: from the parent's own measured pose (the tree is
+    // finite and acyclic, so this recursion ends).
+    const int j = parent_joint_[At(segment)];
+    if (has_joint_point_[At(segment)] == 0 || !joint_trackers_[At(j)].converged()) return;
+    const int parent = joint_parent_[At(j)];
+    PosePrepared(parent, in);
+    if (prepared_[At(parent)] != 1) return;
+    a[0] = joint_point_S_[At(segment)];
+    b[0] = prepared_pose_[At(parent)].Apply(joint_trackers_[At(j)].c_parent());
+    count = 1;
+  }
   for (std::size_t k = 0; k < markers.size() && count < pose::kMaxHornPoints; ++k) {
     const MarkerInput& m = in.markers[At(markers[k])];
     if (!m.measured || !m.p_WM.allFinite()) continue;
@@ -192,6 +204,8 @@ std::span<const predict::JointAnchor> SkeletonTracker::PrepareAnchors(const Mark
       const Eigen::Vector3d c_W = pose.Apply(hidden_is_child ? jt.c_parent() : jt.c_child());
       if (!sphere && count < 2) {
         found[At(count++)] = {j, neighbour, hidden_is_child ? jt.c_child() : jt.c_parent(), c_W};
+      } else if (sphere && count < 2 && has_joint_point_[s] != 0) {
+        found[At(count++)] = {j, neighbour, joint_point_S_[s], c_W};
       }
       for (std::size_t k = 0; k < markers.size(); ++k) {
         double distance = -1.0;
