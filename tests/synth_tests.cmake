@@ -1,6 +1,8 @@
-# Tests of core/synth. Included from tests/CMakeLists.txt (after include(GoogleTest)).
+# Tests of core/synth and core/io/joint_csv. Included from tests/CMakeLists.txt (after
+# include(GoogleTest)).
 add_executable(synth_tests
   ${CMAKE_CURRENT_LIST_DIR}/core/synth/bvh_test.cc
+  ${CMAKE_CURRENT_LIST_DIR}/core/synth/joint_csv_test.cc
 )
 target_link_libraries(synth_tests PRIVATE skel_core GTest::gtest_main)
 target_compile_definitions(synth_tests PRIVATE SKEL_SHARED_DATA_DIR="${SKEL_SHARED_DATA_DIR}")
