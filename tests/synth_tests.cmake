@@ -2,6 +2,7 @@
 # include(GoogleTest)).
 add_executable(synth_tests
   ${CMAKE_CURRENT_LIST_DIR}/core/synth/bvh_test.cc
+  ${CMAKE_CURRENT_LIST_DIR}/core/synth/occlusion_test.cc
   ${CMAKE_CURRENT_LIST_DIR}/core/synth/joint_csv_test.cc
 )
 target_link_libraries(synth_tests PRIVATE skel_core GTest::gtest_main)
