@@ -1,7 +1,10 @@
-# Tests of core/synth and core/io/joint_csv. Included from tests/CMakeLists.txt (after
-# include(GoogleTest)).
+# Tests of core/synth (BVH reader, BVH performer, occlusion planner) and core/io/joint_csv.
+# Included from tests/CMakeLists.txt (after include(GoogleTest)). The real-file tests skip when
+# ../shared/data/bvh is absent.
 add_executable(synth_tests
   ${CMAKE_CURRENT_LIST_DIR}/core/synth/bvh_test.cc
+  ${CMAKE_CURRENT_LIST_DIR}/core/synth/bvh_performer_test.cc
+  ${CMAKE_CURRENT_LIST_DIR}/core/synth/bvh_real_files_test.cc
   ${CMAKE_CURRENT_LIST_DIR}/core/synth/occlusion_test.cc
   ${CMAKE_CURRENT_LIST_DIR}/core/synth/joint_csv_test.cc
 )

@@ -3,6 +3,7 @@
 # core/CMakeLists.txt after skel_core is defined.
 target_sources(skel_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/bvh.cc
+  ${CMAKE_CURRENT_LIST_DIR}/bvh_performer.cc
   ${CMAKE_CURRENT_LIST_DIR}/occlusion.cc
   ${CMAKE_CURRENT_LIST_DIR}/../io/joint_csv.cc
 )
