@@ -102,6 +102,7 @@ def read_c3d(path):
     frame_bytes = (used * 4 + analog) * size
     off = (data_start - 1) * 512
     missing = [0] * used
+    first_xyz = []
     for f in range(frames):
         base = off + f * frame_bytes
         values = struct.unpack_from(e + ("%d" % (used * 4)) + fmt[1], data, base)
@@ -109,8 +110,11 @@ def read_c3d(path):
             x, y, z, w = values[4 * p:4 * p + 4]
             if w < 0 or (x == 0 and y == 0 and z == 0):
                 missing[p] += 1
+            if f == 0:
+                s = 1.0 if scale < 0 else scale
+                first_xyz.append(None if w < 0 else (x * s, y * s, z * s))
     return {"rate": rate, "first_frame": first, "frames": frames, "labels": labels,
-            "units": units, "missing": missing}
+            "units": units, "missing": missing, "first_xyz": first_xyz}
 
 
 def strip(label):
@@ -140,6 +144,176 @@ def compare(path, skel):
           (name, got["frames"], got["rate"], len(got["labels"]), got["missing_samples"]))
 
 
+JOINTS = ["neck", "root", "r_shoulder", "r_elbow", "r_wrist", "l_shoulder", "l_elbow",
+          "l_wrist", "r_hip", "r_knee", "r_ankle", "l_hip", "l_knee", "l_ankle"]
+
+
+def write_bvh(path, frames=121):
+    """A small BVH with the CMU MotionBuilder joint names (so that its family is detected), in
+    CMU units (Y up), frame 0 a synthetic T-pose, then a slow knee bend and arm swing."""
+    # name, parent, offset, channels (root: 6, others: 3 rotations, ZYX)
+    joints = [
+        ("Hips", None, (0, 0, 0)), ("Spine", "Hips", (0, 2, 0)), ("Spine1", "Spine", (0, 2, 0)),
+        ("Neck1", "Spine1", (0, 1.8, 0)), ("Head", "Neck1", (0, 1.8, 0)),
+        ("LeftArm", "Spine1", (3.4, 1.2, 0)), ("LeftForeArm", "LeftArm", (5.2, 0, 0)),
+        ("LeftHand", "LeftForeArm", (3.6, 0, 0)), ("LeftHandIndex1", "LeftHand", (0.6, 0, 0)),
+        ("RightArm", "Spine1", (-3.4, 1.2, 0)), ("RightForeArm", "RightArm", (-5.2, 0, 0)),
+        ("RightHand", "RightForeArm", (-3.6, 0, 0)), ("RightHandIndex1", "RightHand", (-0.6, 0, 0)),
+        ("LeftUpLeg", "Hips", (1.6, -1.9, 0.5)), ("LeftLeg", "LeftUpLeg", (0, -7.6, 0)),
+        ("LeftFoot", "LeftLeg", (0, -8.1, 0)), ("LeftToeBase", "LeftFoot", (0, -0.5, 2.3)),
+        ("RightUpLeg", "Hips", (-1.6, -1.9, 0.5)), ("RightLeg", "RightUpLeg", (0, -7.4, 0)),
+        ("RightFoot", "RightLeg", (0, -8.2, 0)), ("RightToeBase", "RightFoot", (0, -0.5, 2.3)),
+    ]
+    lines = ["HIERARCHY"]
+
+    def emit(name, depth):
+        parent, offset = [(p, o) for n, p, o in joints if n == name][0][0:2]
+        pad = "\t" * depth
+        lines.append(pad + ("ROOT " if parent is None else "JOINT ") + name)
+        lines.append(pad + "{")
+        lines.append(pad + "\tOFFSET %g %g %g" % offset)
+        lines.append(pad + "\tCHANNELS " + ("6 Xposition Yposition Zposition " if parent is None
+                                             else "3 ") + "Zrotation Yrotation Xrotation")
+        children = [n for n, p, o in joints if p == name]
+        for c in children:
+            emit(c, depth + 1)
+        if not children:
+            lines.append(pad + "\tEnd Site")
+            lines.append(pad + "\t{")
+            lines.append(pad + "\t\tOFFSET 0 1 0")
+            lines.append(pad + "\t}")
+        lines.append(pad + "}")
+
+    emit("Hips", 0)
+    lines += ["MOTION", "Frames: %d" % frames, "Frame Time: .0083333"]
+    order = []
+
+    def collect(name):
+        order.append(name)
+        for n, p, o in joints:
+            if p == name:
+                collect(n)
+
+    collect("Hips")
+    for f in range(frames):
+        t = max(f, 1) / 120.0
+        values = [0.5 * t, 16.5 - 0.5 * t, 2.0 + 10 * t]
+        for name in order:
+            rot = [0.0, 0.0, 0.0]
+            if f > 0:
+                if name in ("LeftLeg", "RightLeg"):
+                    rot = [0.0, 0.0, 40.0 * t]
+                elif name in ("LeftUpLeg", "RightUpLeg"):
+                    rot = [0.0, 0.0, -20.0 * t]
+                elif name in ("LeftArm", "RightArm"):
+                    rot = [10.0 * t, 5.0, 30.0 * t]
+                else:
+                    rot = [3.0 * t, 2.0 * t, 1.5]
+            values += rot
+        lines.append(" ".join("%.4f" % v for v in values))
+    with open(path, "w", newline="") as f:
+        f.write("\r\n".join(lines) + "\r\n")
+
+
+def read_csv(path):
+    with open(path) as f:
+        rows = [line.rstrip("\n").split(",") for line in f]
+    return rows[0], rows[1:]
+
+
+def check_bvh_synth(skel, config, work):
+    """skel synth IN.bvh: the C3D, the truth CSVs, the summary line and bad input."""
+    markerset = os.path.join(config, "markersets", "phasespace-47.toml")
+    bvh = os.path.join(work, "small.bvh")
+    write_bvh(bvh)
+    c3d = os.path.join(work, "bvh.c3d")
+    joints_csv = os.path.join(work, "bvh.joints.csv")
+    markers_csv = os.path.join(work, "bvh.markers.csv")
+    out = subprocess.run([skel, "synth", bvh, "--markerset", markerset, "--out", c3d,
+                          "--truth-joints", joints_csv, "--truth-markers", markers_csv,
+                          "--noise-mm", "0", "--skin-mm", "0"], capture_output=True, text=True)
+    check(out.returncode == 0, "skel synth BVH: " + out.stderr.strip())
+    if out.returncode != 0:
+        return
+    summary = out.stdout.strip().splitlines()
+    check(len(summary) == 1 and "family cmu-mb-2010" in summary[0] and
+          "skipped 1 (synthetic T-pose)" in summary[0] and "120 frames at 120 Hz" in summary[0],
+          "synth BVH summary: %r" % out.stdout)
+    ours = read_c3d(c3d)
+    check(ours["frames"] == 120 and ours["rate"] == 120.0, "synth BVH frames/rate %s %s" %
+          (ours["frames"], ours["rate"]))
+    check(ours["labels"] == [str(i) for i in range(47)], "synth BVH labels")
+    check(sum(ours["missing"]) == 0, "synth BVH: no gaps without --occlude")
+    compare(c3d, skel)
+
+    header, rows = read_csv(joints_csv)
+    expected = ["frame", "time_s"] + ["%s_%s" % (j, a) for j in JOINTS
+                                      for a in ("x", "y", "z", "state")]
+    check(header == expected, "truth joints header: %r" % header[:6])
+    check(len(rows) == 120, "truth joints rows: %d" % len(rows))
+    if rows:
+        check(rows[0][0] == "1" and rows[0][1] == "0.000000" and rows[1][1] == "0.008333",
+              "truth joints frame/time columns: %r" % rows[0][:2])
+        check(all(len(r) == len(expected) for r in rows), "truth joints column counts")
+        check(all(r[5 + 4 * j] == "visible" for r in rows for j in range(14)), "truth joints states")
+        # Z up, mm: the hips near 0.9 m, the ankles below the knees, the neck above the root.
+        first = [float(v) for i, v in enumerate(rows[0]) if i >= 2 and (i - 2) % 4 != 3]
+        z = dict((JOINTS[j], first[3 * j + 2]) for j in range(14))
+        check(700 < z["l_hip"] < 1000 and z["l_ankle"] < z["l_knee"] < z["l_hip"] and
+              z["neck"] > z["root"], "truth joints heights: %r" % z)
+    header, rows = read_csv(markers_csv)
+    check(header[:6] == ["frame", "time_s", "0_x", "0_y", "0_z", "0_state"] and len(rows) == 120,
+          "truth markers header/rows")
+    if rows and len(ours["first_xyz"]) == 47:
+        worst = 0.0
+        for p in range(47):
+            truth = [float(v) for v in rows[0][2 + 4 * p:5 + 4 * p]]
+            worst = max(worst, max(abs(a - b) for a, b in zip(truth, ours["first_xyz"][p])))
+        check(worst < 0.002, "noise-free C3D vs truth markers: %g mm" % worst)
+
+    # Resampled, occluded, noisy; and a mapping file.
+    occ = os.path.join(work, "bvh_occ.c3d")
+    mapping = os.path.join(work, "mapping.toml")
+    with open(mapping, "w") as f:
+        f.write('name = "mine"\nbase = "cmu-mb-2010"\n[joints]\nneck = "Head"\n')
+    out = subprocess.run([skel, "synth", bvh, "--markerset", markerset, "--out", occ,
+                          "--truth-joints", joints_csv, "--fps", "60", "--lead-in-s", "0.2",
+                          "--occlude", "segment:0.1-0.3:40%", "--seed", "4", "--mapping", mapping],
+                         capture_output=True, text=True)
+    check(out.returncode == 0 and "family mine" in out.stdout, "skel synth --occlude: " +
+          out.stderr.strip() + out.stdout.strip())
+    if out.returncode == 0:
+        ours = read_c3d(occ)
+        check(ours["frames"] == 60 and ours["rate"] == 60.0, "synth --fps 60 frames/rate")
+        check(sum(ours["missing"]) > 0, "synth --occlude has gaps")
+        compare(occ, skel)
+        check(len(read_csv(joints_csv)[1]) == 60, "truth joints rows at 60 Hz")
+
+    # Bad input: one line, exit status 1.
+    bad = os.path.join(work, "bad.bvh")
+    with open(bvh, newline="") as f:
+        text = f.read()
+    with open(bad, "w", newline="") as f:
+        f.write(text[:text.rfind("\r\n", 0, len(text) * 2 // 3) + 2])  # motion cut short
+    for args, what in (([bad, "--truth-joints", joints_csv], "truncated BVH"),
+                       ([bvh], "missing --truth-joints"),
+                       ([bvh, "--procedural", "walk"], "both inputs"),
+                       ([bvh, "--truth-joints", joints_csv, "--occlude", "pair:1:200%"],
+                        "bad --occlude"),
+                       ([bvh, "--truth-joints", joints_csv, "--gaps", "3"], "--gaps with a BVH")):
+        out = subprocess.run([skel, "synth"] + args + ["--markerset", markerset, "--out",
+                                                        os.path.join(work, "never.c3d")],
+                             capture_output=True, text=True)
+        lines = out.stderr.strip().splitlines()
+        check(out.returncode == 1 and len(lines) == 1, "%s: exit %d, %r" %
+              (what, out.returncode, out.stderr))
+        if what == "truncated BVH" and lines:
+            check(lines[0].startswith("skel: " + bad + ":") and "motion ends after" in lines[0],
+                  "truncated BVH message: %r" % lines[0])
+    print("ok   skel synth IN.bvh (C3D, truth joints and markers, --fps, --occlude, --mapping, "
+          "bad input)")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--skel", required=True)
@@ -167,6 +341,8 @@ def main():
         check(ours["labels"] == [str(i) for i in range(47)], "synth labels")
         check(sum(ours["missing"]) > 0, "synth has gaps")
         compare(demo, a.skel)
+
+    check_bvh_synth(a.skel, a.config, a.work)
 
     # Bad input: one line on stderr naming the file, exit status 1.
     bad = os.path.join(a.work, "not-a-c3d.c3d")
