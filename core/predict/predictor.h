@@ -55,8 +55,8 @@ struct PredictorOptions {
   double joint_anchor_sigma_mm = 5.0;
   // The anchors' prior (the hidden segment's last pose carried by its joint centres): its sigma
   // grows from the floor by this much per second since the marker was seen.
-  double anchor_prior_sigma_floor_mm = 4.0;
-  double anchor_prior_sigma_growth_mm_per_s = 4.0;
+  double anchor_prior_sigma_floor_mm = 15.0;
+  double anchor_prior_sigma_growth_mm_per_s = 16.0;
   MarkerFilter::Options filter;
   // The constant-velocity baseline's white-acceleration spectral density (mm^2/s^3).
   double cv_acceleration_psd = 1.0e7;
