@@ -5,6 +5,7 @@ add_executable(skel
   skel/synth_command.cc
   skel/solve_command.cc
   skel/eval_command.cc
+  skel/joints_command.cc
 )
 target_link_libraries(skel PRIVATE skel_core skel_config CLI11::CLI11)
 target_compile_definitions(skel PRIVATE

@@ -4,4 +4,5 @@ target_sources(skel_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/gap_injection.cc
   ${CMAKE_CURRENT_LIST_DIR}/offline_fill.cc
   ${CMAKE_CURRENT_LIST_DIR}/error_stats.cc
+  ${CMAKE_CURRENT_LIST_DIR}/joint_stats.cc
 )

@@ -12,5 +12,6 @@ void RegisterInspect(CLI::App& app);
 void RegisterSynth(CLI::App& app);
 void RegisterSolve(CLI::App& app);
 void RegisterEval(CLI::App& app);
+void RegisterJoints(CLI::App& app);
 
 }  // namespace skel::tools

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   skel::tools::RegisterSynth(app);
   skel::tools::RegisterSolve(app);
   skel::tools::RegisterEval(app);
+  skel::tools::RegisterJoints(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
