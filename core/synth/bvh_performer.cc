@@ -763,20 +763,25 @@ std::vector<Vector3d> DrawPlacement(std::size_t s, int n, const PerformerMotion&
     }
   } else {
     // Hands (z toward the wrist, x toward the thumb, dorsum lateral) and feet (x toward the
-    // toes, z dorsal).
+    // toes, z dorsal), on bony landmarks spread as widely as the segment allows, since a small
+    // spread makes the pose (and every joint centre taken from it) sensitive to skin motion:
+    // hand - the back of the wrist on the radial and the ulnar side, the 2nd and the 5th
+    // knuckles; foot - the heel, the 5th and the 1st metatarsal heads, the instep.
     const bool hand = name.ends_with("hand");
     const double length = std::max(r.length_mm, hand ? 90.0 : 120.0);
     const double side = name.starts_with("l_") ? 1.0 : -1.0;
+    const std::array<Vector3d, 4> hand_marks = {
+        Vector3d(30, 20, -15), Vector3d(-30, 20, -20), Vector3d(12, 15, -0.55 * length),
+        Vector3d(-25, 15, -0.45 * length)};
+    const std::array<Vector3d, 4> foot_marks = {
+        Vector3d(-55, 0, -40), Vector3d(0.65 * length, 40, -40),
+        Vector3d(0.8 * length, -35, -30), Vector3d(0.35 * length, 0, 10)};
     for (int k = 0; k < n; ++k) {
-      const double along =
-          n == 1 ? 0.5 : 0.25 + 0.5 * perm[static_cast<std::size_t>(k)] / (nd - 1.0);
-      const double across = (k % 2 == 0 ? 1.0 : -1.0) * Uniform(rng, hand ? 24 : 20, 30);
-      const double height = Uniform(rng, 18, 28);
-      if (hand) {
-        to_segment(r.p_proximal, Vector3d(across, side * height, -along * length));
-      } else {
-        to_segment(r.p_proximal, Vector3d(along * length, across, height));
-      }
+      const auto i = static_cast<std::size_t>(perm[static_cast<std::size_t>(k)] % 4);
+      Vector3d q = hand ? hand_marks[i] : foot_marks[i];
+      if (k >= 4) q *= 0.5 + 0.1 * (k - 3);  // more than four: in between, nearer the joint
+      q += Vector3d(Uniform(rng, -5, 5), Uniform(rng, -5, 5), Uniform(rng, -5, 5));
+      to_segment(r.p_proximal, Vector3d(q.x(), side * q.y(), q.z()));
     }
   }
   return out;
