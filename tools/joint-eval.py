@@ -102,7 +102,7 @@ def main():
                         "occluded_median": omed, "joints": rows})
     print("## Summary\n")
     print("| file | median after 2 s | median after 10 s | worst after 2 s | worst after 10 s | "
-          "occluded median after 2 s / 10 s | max ratio | joints lost when occluded |")
+          "occluded median after 2 s / 10 s | max ratio occluded/clean | initialised later when occluded |")
     print("|---|---|---|---|---|---|---|---|")
     for s in summary:
         ratios = [r[k] for r in s["joints"] for k in ("ratio_2s", "ratio_10s") if r[k] is not None]

@@ -81,8 +81,8 @@ JointErrorTable CompareJoints(const io::JointTrack& solved, const io::JointTrack
   for (std::size_t a = 0; a < n_after; ++a) {
     std::vector<double> values;
     for (JointErrorRow& row : table.rows) {
-      row.rmse_mm[a] = row.compared[a] > 0 ? std::sqrt(row.rmse_mm[a] / row.compared[a])
-                                           : std::nan("");
+      row.rmse_mm[a] =
+          row.compared[a] > 0 ? std::sqrt(row.rmse_mm[a] / row.compared[a]) : std::nan("");
       values.push_back(std::isnan(row.rmse_mm[a]) ? std::numeric_limits<double>::infinity()
                                                   : row.rmse_mm[a]);
     }
@@ -120,9 +120,8 @@ std::vector<BoneLength> BoneLengths(const io::JointTrack& track, double after_co
     }
     if (bone.frames > 0) {
       bone.mean_mm = sum / bone.frames;
-      const double var = bone.frames > 1
-                             ? (sum2 - sum * sum / bone.frames) / (bone.frames - 1)
-                             : 0.0;
+      const double var =
+          bone.frames > 1 ? (sum2 - sum * sum / bone.frames) / (bone.frames - 1) : 0.0;
       bone.sd_mm = std::sqrt(std::max(0.0, var));
     }
     bones.push_back(bone);

@@ -50,9 +50,8 @@ bool JointTracker::Observe(const pose::SegmentPose& parent, const pose::SegmentP
     for (int k = 0; k < sphere_count_; ++k) {
       const MarkerEstimate& e = estimates[static_cast<std::size_t>(sphere_marker(k))];
       if (e.state != MarkerState::kMeasured) continue;
-      added = estimators_[static_cast<std::size_t>(k)].AddPoint(parent.R_WS, parent.p_WS,
-                                                                e.p_WM, 1.0) ==
-                  CorEstimator::AddResult::kAdded ||
+      added = estimators_[static_cast<std::size_t>(k)].AddPoint(
+                  parent.R_WS, parent.p_WS, e.p_WM, 1.0) == CorEstimator::AddResult::kAdded ||
               added;
     }
     return added;
@@ -62,8 +61,8 @@ bool JointTracker::Observe(const pose::SegmentPose& parent, const pose::SegmentP
   if (!Usable(parent) || !Usable(child) || parent.measured == 0 || child.measured == 0) {
     return false;
   }
-  const bool both_tracked = parent.state == pose::SegmentState::kTracked &&
-                            child.state == pose::SegmentState::kTracked;
+  const bool both_tracked =
+      parent.state == pose::SegmentState::kTracked && child.state == pose::SegmentState::kTracked;
   const double weight = both_tracked ? 1.0 : options_.predicted_frame_weight;
   if (estimators_[0].AddFrame(parent.R_WS, parent.p_WS, child.R_WS, child.p_WS, weight) !=
       CorEstimator::AddResult::kAdded) {
@@ -139,8 +138,8 @@ void JointTracker::Output(const pose::SegmentPose& parent, const pose::SegmentPo
     if (wb > 0.0) p += wb * (child.R_WS * c_B_ + child.p_WS);
     out.p_WJ = p / (wa + wb);
   }
-  const bool visible = parent.state == pose::SegmentState::kTracked &&
-                       child.state == pose::SegmentState::kTracked;
+  const bool visible =
+      parent.state == pose::SegmentState::kTracked && child.state == pose::SegmentState::kTracked;
   out.state = visible ? JointState::kVisible : JointState::kEstimated;
 }
 

@@ -81,9 +81,7 @@ class JointTracker {
   [[nodiscard]] const Eigen::Vector3d& c_parent() const { return c_A_; }
   [[nodiscard]] const Eigen::Vector3d& c_child() const { return c_B_; }
   // kSphere: the sphere radius of child marker k (its constant distance from the centre).
-  [[nodiscard]] double sphere_radius(int k) const {
-    return radius_[static_cast<std::size_t>(k)];
-  }
+  [[nodiscard]] double sphere_radius(int k) const { return radius_[static_cast<std::size_t>(k)]; }
   [[nodiscard]] int sphere_marker_count() const { return sphere_count_; }
   // kSphere: the position of sphere marker k in the child's marker list.
   [[nodiscard]] int sphere_slot(int k) const { return sphere_slot_[static_cast<std::size_t>(k)]; }
@@ -108,7 +106,7 @@ class JointTracker {
 
   Mode mode_;
   JointTrackerOptions options_;
-  std::vector<int> child_list_;                    // the child's markers
+  std::vector<int> child_list_;                       // the child's markers
   std::array<int, kMaxSphereMarkers> sphere_slot_{};  // kSphere: positions in child_list_
   int sphere_count_ = 0;
   std::array<CorEstimator, kMaxSphereMarkers> estimators_;

@@ -19,7 +19,8 @@ const char* ToString(SegmentState state) {
 }
 
 SegmentTracker::SegmentTracker(std::span<const int> markers, const SegmentPoseOptions& options)
-    : options_(options), markers_(markers.begin(), markers.end()),
+    : options_(options),
+      markers_(markers.begin(), markers.end()),
       reference_(markers.size(), Eigen::Vector3d::Zero()) {}
 
 void SegmentTracker::Reset() {
@@ -78,8 +79,9 @@ void SegmentTracker::Learn(std::span<const MarkerEstimate> estimates) {
     return;
   }
   if (n < 3) return;  // two markers cannot be aligned: the first complete frame stays
-  const HornResult fit = AbsoluteOrientation(reference_.data(), current.data(), nullptr,
-                                             static_cast<int>(std::min(n, static_cast<std::size_t>(kMaxHornPoints))));
+  const HornResult fit =
+      AbsoluteOrientation(reference_.data(), current.data(), nullptr,
+                          static_cast<int>(std::min(n, static_cast<std::size_t>(kMaxHornPoints))));
   if (!fit.ok) return;
   // The frame's markers in S, averaged in; then re-centre so the origin stays the centroid.
   ++reference_count_;
@@ -97,7 +99,8 @@ void SegmentTracker::Learn(std::span<const MarkerEstimate> estimates) {
 const SegmentPose& SegmentTracker::Update(std::span<const MarkerEstimate> estimates) {
   const std::size_t n = markers_.size();
   int measured = 0;
-  for (int m : markers_) measured += estimates[static_cast<std::size_t>(m)].state == MarkerState::kMeasured;
+  for (int m : markers_)
+    measured += estimates[static_cast<std::size_t>(m)].state == MarkerState::kMeasured;
   pose_.measured = measured;
   const bool complete = measured == static_cast<int>(n);
   complete_run_ = complete ? complete_run_ + 1 : 0;
@@ -139,7 +142,7 @@ const SegmentPose& SegmentTracker::Update(std::span<const MarkerEstimate> estima
   pose_.residual_mm = fit.rms_residual_mm;
   // Tracked when the measured markers alone would pose it (three, or all of a smaller segment).
   pose_.state = measured >= std::min<int>(3, static_cast<int>(n)) ? SegmentState::kTracked
-                                                                    : SegmentState::kPredicted;
+                                                                  : SegmentState::kPredicted;
   return pose_;
 }
 

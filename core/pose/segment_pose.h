@@ -33,10 +33,10 @@ struct SegmentPoseOptions {
 };
 
 enum class SegmentState : std::uint8_t {
-  kWaiting,  // not initialised: see waiting_reason()
+  kWaiting,    // not initialised: see waiting_reason()
   kTracked,    // enough markers measured to pose it on their own
   kPredicted,  // the pose rests on predicted markers
-  kUnposed,  // initialised, but this frame too few usable points
+  kUnposed,    // initialised, but this frame too few usable points
 };
 const char* ToString(SegmentState state);
 

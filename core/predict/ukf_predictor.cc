@@ -101,8 +101,7 @@ MarkerEstimate UkfPredictor::StepMarker(int m) {
       int anchored = 0;
       for (const JointAnchor& a : anchors_) {
         if (a.marker > m) break;
-        if (a.marker == m &&
-            z.AddDistance(a.p_W, a.distance_mm, options_.joint_anchor_sigma_mm)) {
+        if (a.marker == m && z.AddDistance(a.p_W, a.distance_mm, options_.joint_anchor_sigma_mm)) {
           ++anchored;
         }
       }

@@ -241,8 +241,8 @@ std::span<const predict::JointAnchor> SkeletonTracker::PrepareAnchors(const Mark
       hidden_R_S_[s] = last.R_WS;
       hidden_R_N_[s] = neighbour_last.R_WS;
     }
-    Eigen::Matrix3d R = prepared_pose_[At(lead_neighbour)].R_CA * hidden_R_N_[s].transpose() *
-                        hidden_R_S_[s];
+    Eigen::Matrix3d R =
+        prepared_pose_[At(lead_neighbour)].R_CA * hidden_R_N_[s].transpose() * hidden_R_S_[s];
     if (count == 2) {
       const Eigen::Vector3d before = R * (found[1].c_S - found[0].c_S);
       const Eigen::Vector3d now = found[1].c_W - found[0].c_W;
@@ -298,9 +298,9 @@ void SkeletonTracker::UpdateJointPoint(int segment, std::span<const MarkerEstima
       if (estimates[At(markers[i])].state != MarkerState::kMeasured) continue;
       for (std::size_t k = i + 1; k < markers.size(); ++k) {
         if (estimates[At(markers[k])].state != MarkerState::kMeasured) continue;
-        const double d = (tracker.reference(static_cast<int>(i)) -
-                          tracker.reference(static_cast<int>(k)))
-                             .norm();
+        const double d =
+            (tracker.reference(static_cast<int>(i)) - tracker.reference(static_cast<int>(k)))
+                .norm();
         if (d > widest) {
           widest = d;
           a = static_cast<int>(i);
@@ -312,10 +312,9 @@ void SkeletonTracker::UpdateJointPoint(int segment, std::span<const MarkerEstima
       tracker.SetExtraPoint(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.0);
       return;
     }
-    const pose::HornResult two =
-        pose::TwoPointTransfer(tracker.reference(a), tracker.reference(b),
-                               estimates[At(markers[At(a)])].p_WM,
-                               estimates[At(markers[At(b)])].p_WM);
+    const pose::HornResult two = pose::TwoPointTransfer(tracker.reference(a), tracker.reference(b),
+                                                        estimates[At(markers[At(a)])].p_WM,
+                                                        estimates[At(markers[At(b)])].p_WM);
     if (!two.ok) {
       tracker.SetExtraPoint(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.0);
       return;
@@ -376,8 +375,8 @@ void SkeletonTracker::CheckCollinear(int segment) {
   if (Usable(parent)) {
     std::array<double, 2> far = {-1.0, -1.0};
     for (int k = 0; k < tracker.marker_count(); ++k) {
-      const Eigen::Vector3d p_W = poses_[At(segment)].R_WS * tracker.reference(k) +
-                                  poses_[At(segment)].p_WS;
+      const Eigen::Vector3d p_W =
+          poses_[At(segment)].R_WS * tracker.reference(k) + poses_[At(segment)].p_WS;
       const double d = (p_W - parent.p_WS).norm();
       if (d > far[0]) {
         far[1] = far[0];
@@ -422,8 +421,8 @@ void SkeletonTracker::Update(std::span<const MarkerEstimate> estimates) {
     if (solved == options_.max_solves_per_frame) solve_cursor_ = (j + 1) % joint_count;
   }
   for (int j = 0; j < joint_count; ++j) {
-    joint_trackers_[At(j)].Output(poses_[At(joint_parent_[At(j)])],
-                                  poses_[At(joint_child_[At(j)])], joints_[At(j)]);
+    joint_trackers_[At(j)].Output(poses_[At(joint_parent_[At(j)])], poses_[At(joint_child_[At(j)])],
+                                  joints_[At(j)]);
   }
 }
 

@@ -50,11 +50,11 @@ struct SkeletonOptions {
 
 // Why a segment or joint is not yet initialised.
 enum class WaitingFor : std::uint8_t {
-  kNothing,        // initialised
-  kMarkers,        // segment: complete frames so far < init_frames
-  kParentJoint,    // two-marker segment: its parent joint has not converged
-  kSegments,       // joint: a segment is not initialised
-  kMotion,         // joint: both segments tracked, not enough range of motion yet
+  kNothing,      // initialised
+  kMarkers,      // segment: complete frames so far < init_frames
+  kParentJoint,  // two-marker segment: its parent joint has not converged
+  kSegments,     // joint: a segment is not initialised
+  kMotion,       // joint: both segments tracked, not enough range of motion yet
 };
 const char* ToString(WaitingFor what);
 
@@ -102,8 +102,8 @@ class SkeletonTracker {
   std::vector<pose::SegmentTracker> trackers_;
   std::vector<joints::JointTracker> joint_trackers_;
   std::vector<int> joint_parent_, joint_child_;
-  std::vector<int> order_;         // segments, parents before children
-  std::vector<int> parent_joint_;  // per segment: the joint to its parent, or -1
+  std::vector<int> order_;                        // segments, parents before children
+  std::vector<int> parent_joint_;                 // per segment: the joint to its parent, or -1
   std::vector<std::vector<int>> segment_joints_;  // per segment: every joint touching it
 
   std::vector<pose::SegmentPose> poses_;

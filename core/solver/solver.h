@@ -32,7 +32,7 @@ struct SolverOptions {
 struct SolvedFrame {
   std::int64_t frame = 0;
   double time_s = 0.0;
-  std::vector<MarkerEstimate> markers;     // the marker set's order
+  std::vector<MarkerEstimate> markers;      // the marker set's order
   std::vector<pose::SegmentPose> segments;  // MarkerSet::segments() order
   std::vector<JointEstimate> joints;        // MarkerSet::joints() order
 };

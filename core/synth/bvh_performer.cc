@@ -770,12 +770,12 @@ std::vector<Vector3d> DrawPlacement(std::size_t s, int n, const PerformerMotion&
     const bool hand = name.ends_with("hand");
     const double length = std::max(r.length_mm, hand ? 90.0 : 120.0);
     const double side = name.starts_with("l_") ? 1.0 : -1.0;
-    const std::array<Vector3d, 4> hand_marks = {
-        Vector3d(30, 20, -15), Vector3d(-30, 20, -20), Vector3d(12, 15, -0.55 * length),
-        Vector3d(-25, 15, -0.45 * length)};
+    const std::array<Vector3d, 4> hand_marks = {Vector3d(30, 20, -15), Vector3d(-30, 20, -20),
+                                                Vector3d(12, 15, -0.55 * length),
+                                                Vector3d(-25, 15, -0.45 * length)};
     const std::array<Vector3d, 4> foot_marks = {
-        Vector3d(-55, 0, -40), Vector3d(0.65 * length, 40, -40),
-        Vector3d(0.8 * length, -35, -30), Vector3d(0.35 * length, 0, 10)};
+        Vector3d(-55, 0, -40), Vector3d(0.65 * length, 40, -40), Vector3d(0.8 * length, -35, -30),
+        Vector3d(0.35 * length, 0, 10)};
     for (int k = 0; k < n; ++k) {
       const auto i = static_cast<std::size_t>(perm[static_cast<std::size_t>(k)] % 4);
       Vector3d q = hand ? hand_marks[i] : foot_marks[i];

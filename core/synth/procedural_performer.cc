@@ -67,8 +67,9 @@ std::array<Pose, 15> PerformerPose(double t) {
       Vector3d(1000.0 * radius * std::sin(heading), 1000.0 * radius * (1 - std::cos(heading)),
                960.0 + 20.0 * std::cos(2 * gait) - 280.0 * crouch);
   auto& chest = X[1];
-  chest.R = pelvis.R * Ry((8.0 + 6.0 * std::sin(0.8 * t) + 25.0 * crouch) * kDeg) *
-            Rz(6.0 * kDeg * std::sin(gait)) * Rx(8.0 * kDeg * std::sin(0.45 * t));
+  chest.R = pelvis.R * Ry((8.0 + 12.0 * std::sin(0.8 * t) + 25.0 * crouch) * kDeg) *
+            Rz(8.0 * kDeg * std::sin(gait) + 15.0 * kDeg * std::sin(0.3 * t)) *
+            Rx(12.0 * kDeg * std::sin(0.45 * t));
   chest.p = pelvis.p + pelvis.R * Vector3d(0, 0, 100);
   auto& head = X[0];
   head.R = chest.R * Ry(-5.0 * kDeg * std::sin(gait) + 15.0 * kDeg * std::sin(0.9 * t)) *

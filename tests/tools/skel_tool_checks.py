@@ -314,6 +314,112 @@ def check_bvh_synth(skel, config, work):
           "bad input)")
 
 
+JOINT_STATES = {"uninitialised", "estimated", "visible", "corrected"}
+SEGMENT_STATES = {"waiting", "tracked", "predicted", "unposed"}
+
+
+def check_solve_and_joints(skel, config, work):
+    """skel solve --joints-out/--segments-out on a BVH-driven recording, checked here from the
+    CSVs alone; then skel joints, whose error and bone figures are recomputed here."""
+    markerset = os.path.join(config, "markersets", "phasespace-47.toml")
+    bvh = os.path.join(work, "long.bvh")
+    write_bvh(bvh, frames=1201)
+    c3d = os.path.join(work, "long.c3d")
+    truth_csv = os.path.join(work, "long.truth.csv")
+    out = subprocess.run([skel, "synth", bvh, "--markerset", markerset, "--out", c3d,
+                          "--truth-joints", truth_csv, "--noise-mm", "0.5", "--skin-mm", "1"],
+                         capture_output=True, text=True)
+    check(out.returncode == 0, "skel synth long BVH: " + out.stderr.strip())
+    if out.returncode != 0:
+        return
+    joints_csv = os.path.join(work, "long.joints.csv")
+    segments_csv = os.path.join(work, "long.segments.csv")
+    out = subprocess.run([skel, "solve", c3d, "--markerset", markerset, "--joints-out", joints_csv,
+                          "--segments-out", segments_csv], capture_output=True, text=True)
+    check(out.returncode == 0, "skel solve --joints-out: " + out.stderr.strip())
+    if out.returncode != 0:
+        return
+    check("joints initialised at (s):" in out.stdout, "solve prints when joints initialised")
+    header, rows = read_csv(joints_csv)
+    names = [header[i][:-2] for i in range(2, len(header), 4)]
+    check(len(names) == 14 and names[0] == "neck" and names[13] == "l_ankle",
+          "joints CSV names %r" % names[:3])
+    check(len(rows) == 1200, "joints CSV rows %d" % len(rows))
+    initialised = 0
+    for row in rows:
+        check(len(row) == len(header), "joints CSV row width")
+        for k in range(len(names)):
+            x, y, z, state = row[2 + 4 * k: 6 + 4 * k]
+            check(state in JOINT_STATES, "joint state %r" % state)
+            check((x == "") == (state == "uninitialised"), "empty cells iff uninitialised")
+            initialised += state != "uninitialised"
+    check(initialised > 0, "some joint initialises on the long BVH")
+    header, rows = read_csv(segments_csv)
+    check(len(header) == 2 + 15 * 10 and header[2:12] == [
+        "head_" + f for f in ("x", "y", "z", "qw", "qx", "qy", "qz", "state", "measured",
+                              "residual_mm")], "segments CSV header %r" % header[2:5])
+    for row in rows[-10:]:
+        for k in range(15):
+            cells = row[2 + 10 * k: 12 + 10 * k]
+            check(cells[7] in SEGMENT_STATES, "segment state %r" % cells[7])
+            if cells[0]:
+                q = [float(v) for v in cells[3:7]]
+                check(abs(sum(v * v for v in q) - 1.0) < 1e-5 and q[0] >= 0.0,
+                      "segment quaternion %r" % q)
+
+    # skel joints against the truth, recomputed here.
+    stats_json = os.path.join(work, "long.joints.json")
+    out = subprocess.run([skel, "joints", joints_csv, "--truth", truth_csv, "--after", "2",
+                          "--json", stats_json], capture_output=True, text=True)
+    check(out.returncode == 0, "skel joints: " + out.stderr.strip())
+    if out.returncode != 0:
+        return
+    with open(stats_json) as f:
+        stats = json.load(f)
+    _, solved = read_csv(joints_csv)
+    _, truth = read_csv(truth_csv)
+    t0 = float(truth[0][1])
+    for k, name in enumerate(names):
+        sum2, n = 0.0, 0
+        for s_row, t_row in zip(solved, truth):
+            if float(t_row[1]) - t0 < 2.0 - 1e-9 or s_row[2 + 4 * k] == "":
+                continue
+            d = [float(s_row[2 + 4 * k + a]) - float(t_row[2 + 4 * k + a]) for a in range(3)]
+            sum2 += sum(v * v for v in d)
+            n += 1
+        row = stats["joints"][k]
+        check(row["joint"] == name and row["compared"][0] == n, "skel joints %s count" % name)
+        if n > 0:
+            mine = (sum2 / n) ** 0.5
+            check(abs(row["rmse_mm"][0] - mine) < 1e-3 + 1e-3 * mine,
+                  "skel joints %s RMSE %s vs %s" % (name, row["rmse_mm"][0], mine))
+    # One bone: mean length over the frames with both joints, from 2 s after the first.
+    bone = [b for b in stats["bones"] if b["from"] == "r_hip" and b["to"] == "r_knee"][0]
+    a, b = names.index("r_hip"), names.index("r_knee")
+    lengths, first = [], None
+    for s_row in solved:
+        if s_row[2 + 4 * a] == "" or s_row[2 + 4 * b] == "":
+            continue
+        t = float(s_row[1])
+        first = t if first is None else first
+        if t + 1e-9 < first + 2.0:
+            continue
+        lengths.append(sum((float(s_row[2 + 4 * a + i]) - float(s_row[2 + 4 * b + i])) ** 2
+                           for i in range(3)) ** 0.5)
+    check(bone["frames"] == len(lengths), "bone frames %s vs %d" % (bone["frames"], len(lengths)))
+    if lengths:
+        check(abs(bone["mean_mm"] - sum(lengths) / len(lengths)) < 1e-2, "bone mean")
+
+    # A malformed joints CSV: exit 1, one line naming the file.
+    bad = os.path.join(work, "bad.joints.csv")
+    with open(bad, "w") as f:
+        f.write("frame,time_s,neck_x,neck_y,neck_z,neck_state\n1,0.0,1,2,3,flying\n")
+    out = subprocess.run([skel, "joints", bad], capture_output=True, text=True)
+    lines = out.stderr.strip().splitlines()
+    check(out.returncode == 1 and len(lines) == 1 and bad in lines[0],
+          "bad joints CSV: %r" % out.stderr)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--skel", required=True)
@@ -324,7 +430,7 @@ def main():
     os.makedirs(a.work, exist_ok=True)
 
     # --help of the program and each subcommand.
-    for args in ([], ["inspect"], ["synth"]):
+    for args in ([], ["inspect"], ["synth"], ["solve"], ["eval"], ["joints"]):
         out = subprocess.run([a.skel] + args + ["--help"], capture_output=True, text=True)
         check(out.returncode == 0 and len(out.stdout) > 100, "skel %s --help" % " ".join(args))
 
@@ -343,6 +449,7 @@ def main():
         compare(demo, a.skel)
 
     check_bvh_synth(a.skel, a.config, a.work)
+    check_solve_and_joints(a.skel, a.config, a.work)
 
     # Bad input: one line on stderr naming the file, exit status 1.
     bad = os.path.join(a.work, "not-a-c3d.c3d")

@@ -60,12 +60,14 @@ void Run(const JointsOptions& o) {
   if (!o.truth.empty()) {
     const io::JointTrack truth = io::ReadJointCsv(o.truth);
     table = eval::CompareJoints(solved, truth, o.after_s);
-    std::printf("\njoint-centre error against %s (%d frames matched): RMSE (mm) over the frames "
-                "from S seconds of motion on; 'uninit' counts frames the joint was not yet "
-                "initialised\n",
-                o.truth.c_str(), table->matched_frames);
+    std::printf(
+        "\njoint-centre error against %s (%d frames matched): RMSE (mm) over the frames "
+        "from S seconds of motion on; 'uninit' counts frames the joint was not yet "
+        "initialised\n",
+        o.truth.c_str(), table->matched_frames);
     std::printf("%-12s", "joint");
-    for (double a : table->after_s) std::printf(" %9s %7s", ("after " + Cell(a) + "s").c_str(), "uninit");
+    for (double a : table->after_s)
+      std::printf(" %9s %7s", ("after " + Cell(a) + "s").c_str(), "uninit");
     std::printf("\n");
     for (const eval::JointErrorRow& row : table->rows) {
       std::printf("%-12s", row.joint.c_str());

@@ -56,7 +56,8 @@ void Finish(const CsvFile& f, const std::string& path) {
   }
 }
 
-void Run(const SolveOptions& o) {  const io::C3dFile file = io::ReadC3d(o.in);
+void Run(const SolveOptions& o) {
+  const io::C3dFile file = io::ReadC3d(o.in);
   const io::PointRecording& rec = file.points;
   const MarkerSet markers = config::LoadMarkerSet(o.markerset);
   const MarkerBinding binding = BindMarkers(markers, rec.labels);
@@ -114,7 +115,8 @@ void Run(const SolveOptions& o) {  const io::C3dFile file = io::ReadC3d(o.in);
     if (marker_writer) marker_writer->WriteRow(out.frame, out.time_s, out.markers);
     if (joint_writer) joint_writer->WriteRow(out.frame, out.time_s, out.joints);
     if (segment_writer) segment_writer->WriteRow(out.frame, out.time_s, out.segments);
-    for (const JointEstimate& j : out.joints) ++joint_state_counts[static_cast<std::size_t>(j.state)];
+    for (const JointEstimate& j : out.joints)
+      ++joint_state_counts[static_cast<std::size_t>(j.state)];
     for (std::size_t j = 0; j < out.joints.size(); ++j) {
       if (first_initialised[j] < 0 && out.joints[j].state != JointState::kUninitialised) {
         first_initialised[j] = out.time_s;
@@ -179,9 +181,9 @@ void Run(const SolveOptions& o) {  const io::C3dFile file = io::ReadC3d(o.in);
     const std::vector<std::string> lines = solver.skeleton().Describe();
     for (std::size_t i = 0; i < lines.size(); ++i) {
       const bool segment = i < segment_names.size();
-      const WaitingFor w = segment ? solver.skeleton().segment_waiting(static_cast<int>(i))
-                                   : solver.skeleton().joint_waiting(
-                                         static_cast<int>(i - segment_names.size()));
+      const WaitingFor w =
+          segment ? solver.skeleton().segment_waiting(static_cast<int>(i))
+                  : solver.skeleton().joint_waiting(static_cast<int>(i - segment_names.size()));
       if (w == WaitingFor::kNothing) continue;
       std::printf("at the end, %s %s: %s\n", segment ? "segment" : "joint",
                   (segment ? segment_names[i] : joint_names[i - segment_names.size()]).c_str(),

@@ -325,7 +325,8 @@ void MarkerContext::TakeFrom(const MarkerContext& from, std::span<const int> old
     if (a < 0 || b < 0) continue;
     const std::pair<int, int> key{std::min(a, b), std::max(a, b)};
     const auto it = std::find(from.pairs_.begin(), from.pairs_.end(), key);
-    if (it != from.pairs_.end()) distances_[p] = from.distances_[static_cast<std::size_t>(it - from.pairs_.begin())];
+    if (it != from.pairs_.end())
+      distances_[p] = from.distances_[static_cast<std::size_t>(it - from.pairs_.begin())];
   }
   for (std::size_t m = 0; m < n; ++m) {
     const int a = old(m);
@@ -338,8 +339,8 @@ void MarkerContext::TakeFrom(const MarkerContext& from, std::span<const int> old
     for (std::size_t k = 0; k < n; ++k) {
       const int b = old(k);
       const bool ok = b >= 0 && static_cast<std::size_t>(b) < old_n;
-      snapshot_[m * n + k] = ok ? from.snapshot_[oa * old_n + static_cast<std::size_t>(b)]
-                                : Eigen::Vector3d::Zero();
+      snapshot_[m * n + k] =
+          ok ? from.snapshot_[oa * old_n + static_cast<std::size_t>(b)] : Eigen::Vector3d::Zero();
       snapshot_measured_[m * n + k] =
           ok ? from.snapshot_measured_[oa * old_n + static_cast<std::size_t>(b)] : 0;
     }

@@ -16,9 +16,9 @@ io::JointTrack Truth(int frames) {
     t.frame.push_back(100 + f);
     t.time_s.push_back(f * 0.5);
     const double a = 0.1 * f;
-    t.rows.push_back({{Eigen::Vector3d(0, 0, 1000), JointState::kVisible},
-                      {Eigen::Vector3d(100 * std::cos(a), 100 * std::sin(a), 1000),
-                       JointState::kVisible}});
+    t.rows.push_back(
+        {{Eigen::Vector3d(0, 0, 1000), JointState::kVisible},
+         {Eigen::Vector3d(100 * std::cos(a), 100 * std::sin(a), 1000), JointState::kVisible}});
   }
   return t;
 }

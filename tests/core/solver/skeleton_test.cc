@@ -100,7 +100,8 @@ TEST(Skeleton, SegmentsWaitForCompleteFramesThenInitialise) {
   for (int f = 0; f < 10; ++f) {
     FillMarkerFrame(rec, binding, f, frame);
     // The head's first marker is missing in frames 0-4.
-    if (f < 5) frame.markers[static_cast<std::size_t>(suit.segments()[head].markers[0])].measured = false;
+    if (f < 5)
+      frame.markers[static_cast<std::size_t>(suit.segments()[head].markers[0])].measured = false;
     const SolvedFrame& out = solver.Step(frame);
     const WaitingFor w = solver.skeleton().segment_waiting(head);
     if (f < 7) {  // complete from frame 5 on: initialises at the third complete frame (7)
@@ -137,7 +138,8 @@ TEST(Skeleton, AHeldPoseNeverConverges) {
       // Frame 0 plus the noise difference between frame f and f-1's motion is not needed: the
       // noise of frame 0 alone, shifted by a small per-frame jitter.
       held.xyz[static_cast<std::size_t>(f) * stride + i] =
-          held.xyz[i] + 0.5F * static_cast<float>(std::sin(0.37 * f + 1.3 * static_cast<double>(i)));
+          held.xyz[i] +
+          0.5F * static_cast<float>(std::sin(0.37 * f + 1.3 * static_cast<double>(i)));
     }
   }
   Solver solver(suit, Options(held.rate_hz));
@@ -154,7 +156,7 @@ TEST(Skeleton, AHeldPoseNeverConverges) {
 
 TEST(Skeleton, ResetsClearOnlyWhatTheyName) {
   const MarkerSet suit = testing::PhaseSpaceSuit();
-  const io::PointRecording rec = Performer(suit, 14.0);
+  const io::PointRecording rec = Performer(suit, 20.0);
   Solver solver(suit, Options(rec.rate_hz));
   const int lower_arm = *suit.FindSegment("r_lower_arm");
   const int elbow = *suit.FindJoint("r_elbow");
@@ -195,7 +197,8 @@ TEST(Skeleton, ResetsClearOnlyWhatTheyName) {
   }
   // They re-initialise on their own.
   EXPECT_EQ(solver.skeleton().segment_waiting(lower_arm), WaitingFor::kNothing);
-  EXPECT_NE(solver.last().joints[static_cast<std::size_t>(elbow)].state, JointState::kUninitialised);
+  EXPECT_NE(solver.last().joints[static_cast<std::size_t>(elbow)].state,
+            JointState::kUninitialised);
   EXPECT_NE(solver.last().joints[static_cast<std::size_t>(knee)].state, JointState::kUninitialised);
 }
 
@@ -297,8 +300,8 @@ TEST(Skeleton, JointAnchorsHoldAHiddenSegmentOnItsJoints) {
   std::array<int, kMarkerStateCount> with_states{}, without_states{};
   const double with = run(true, &with_states);
   const double without = run(false, &without_states);
-  std::printf("hidden lower arm, 2 s: marker RMSE %.1f mm with joint anchors, %.1f without\n",
-              with, without);
+  std::printf("hidden lower arm, 2 s: marker RMSE %.1f mm with joint anchors, %.1f without\n", with,
+              without);
   EXPECT_LT(with, 0.5 * without);
   EXPECT_LT(with, 25.0);
   EXPECT_GT(with_states[static_cast<std::size_t>(MarkerState::kSkeleton)], 0);
@@ -349,7 +352,8 @@ TEST(Skeleton, TheWholeSolverAllocatesNothingPerFrame) {
   MarkerFrame frame;
   FillMarkerFrame(rec, binding, 0, frame);
   solver.Step(frame);
-  const auto& hidden = suit.segments()[static_cast<std::size_t>(*suit.FindSegment("l_lower_leg"))].markers;
+  const auto& hidden =
+      suit.segments()[static_cast<std::size_t>(*suit.FindSegment("l_lower_leg"))].markers;
   testing::AllocationCounter counter;
   for (int f = 1; f < rec.frame_count; ++f) {
     FillMarkerFrame(rec, binding, f, frame);
