@@ -46,7 +46,20 @@ def solve(args, bvh, tag, occlude):
     run([args.skel, "joints", base + ".joints.csv", "--truth", base + ".truth.csv",
          "--after", "2", "--after", "10", "--json", base + ".json"])
     with open(base + ".json") as f:
-        return synth, json.load(f)
+        stats = json.load(f)
+    # Lost: frames in which a joint is uninitialised after it had been initialised.
+    with open(base + ".joints.csv") as f:
+        rows = [line.rstrip("\n").split(",") for line in f][1:]
+    lost = {}
+    for k, j in enumerate(stats["joints"]):
+        seen, n = False, 0
+        for row in rows:
+            up = row[2 + 4 * k] != ""
+            seen = seen or up
+            n += seen and not up
+        lost[j["joint"]] = n
+    stats["lost_frames"] = lost
+    return synth, stats
 
 
 def nan_to_none(v):
@@ -60,7 +73,11 @@ def main():
     ap.add_argument("--out", default="/tmp/joint-eval")
     ap.add_argument("--noise-mm", type=float, default=1.0)
     ap.add_argument("--skin-mm", type=float, default=3.0)
-    ap.add_argument("--occlude", default="segment:0.5-2:30%")
+    ap.add_argument("--occlude", default="segment:0.5-2:30%",
+                    help="occlusion of the second run (skel synth --occlude)")
+    ap.add_argument("--per-segment", type=float, default=None,
+                    help="instead: hide each segment this fraction of the time on average, in "
+                         "0.5-2 s gaps (segment:0.5-2:N with N from the take's length)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--json", help="write every figure as JSON here")
     ap.add_argument("bvh", nargs="*")
@@ -73,7 +90,13 @@ def main():
     for bvh in files:
         name = os.path.splitext(os.path.basename(bvh))[0]
         clean_line, clean = solve(args, bvh, "", None)
-        occ_line, occ = solve(args, bvh, ".occluded", args.occlude)
+        occlude = args.occlude
+        if args.per_segment is not None:
+            words = clean_line.split()
+            frames, rate = int(words[2]), float(words[5])
+            count = round(15 * args.per_segment * (frames / rate) / 1.25)
+            occlude = "segment:0.5-2:%d" % count
+        occ_line, occ = solve(args, bvh, ".occluded", occlude)
         print("## %s\n" % name)
         print("- clean: " + clean_line)
         print("- occluded: " + occ_line + "\n")
@@ -99,20 +122,23 @@ def main():
         print("| **median** | %s | %s | %s | %s | | | |" % (fmt(med[0]), fmt(med[1]), fmt(omed[0]), fmt(omed[1])))
         print("| **worst** | %s | %s | | | | | |\n" % (fmt(worst[0]), fmt(worst[1])))
         summary.append({"file": name, "clean_median": med, "clean_worst": worst,
-                        "occluded_median": omed, "joints": rows})
+                        "occluded_median": omed, "joints": rows,
+                        "lost_frames": sum(occ["lost_frames"].values()),
+                        "clean_lost_frames": sum(clean["lost_frames"].values())})
     print("## Summary\n")
     print("| file | median after 2 s | median after 10 s | worst after 2 s | worst after 10 s | "
-          "occluded median after 2 s / 10 s | max ratio occluded/clean | initialised later when occluded |")
-    print("|---|---|---|---|---|---|---|---|")
+          "occluded median after 2 s / 10 s | max ratio occluded/clean | initialised later when occluded | "
+          "frames lost (occluded) |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for s in summary:
         ratios = [r[k] for r in s["joints"] for k in ("ratio_2s", "ratio_10s") if r[k] is not None]
-        lost = [r["joint"] for r in s["joints"]
-                if r["occluded_uninitialised_2s"] > r["clean_uninitialised_2s"]]
-        print("| %s | %s | %s | %s | %s | %s / %s | %s | %s |" % (
+        later = [r["joint"] for r in s["joints"]
+                 if r["occluded_uninitialised_2s"] > r["clean_uninitialised_2s"]]
+        print("| %s | %s | %s | %s | %s | %s / %s | %s | %s | %d |" % (
             s["file"], fmt(s["clean_median"][0]), fmt(s["clean_median"][1]),
             fmt(s["clean_worst"][0]), fmt(s["clean_worst"][1]), fmt(s["occluded_median"][0]),
             fmt(s["occluded_median"][1]), fmt(max(ratios) if ratios else None),
-            ", ".join(lost) or "none"))
+            ", ".join(later) or "none", s["lost_frames"]))
     if args.json:
         with open(args.json, "w") as f:
             json.dump(summary, f, indent=1)

@@ -171,7 +171,11 @@ std::span<const predict::JointAnchor> SkeletonTracker::PrepareAnchors(const Mark
     for (int m : list) marker_count = std::max(marker_count, At(m) + 1);
   }
   if (in.markers.size() < marker_count) return {};
-  for (std::size_t s = 0; s < trackers_.size(); ++s) {
+  // Parents first, so that a hidden segment next to another hidden one can take that one's
+  // prior pose of this frame (state 3) as its neighbour's pose: a hidden hand on a hidden
+  // forearm still hangs on the elbow.
+  for (const int segment : order_) {
+    const std::size_t s = At(segment);
     const pose::SegmentTracker& tracker = trackers_[s];
     if (!tracker.initialized()) continue;
     const auto& markers = segment_markers_[s];
@@ -199,7 +203,7 @@ std::span<const predict::JointAnchor> SkeletonTracker::PrepareAnchors(const Mark
       if (sphere && !hidden_is_child) continue;
       const int neighbour = hidden_is_child ? joint_parent_[At(j)] : joint_child_[At(j)];
       PosePrepared(neighbour, in);
-      if (prepared_[At(neighbour)] != 1) continue;
+      if (prepared_[At(neighbour)] != 1 && prepared_[At(neighbour)] != 3) continue;
       const pose::HornResult& pose = prepared_pose_[At(neighbour)];
       const Eigen::Vector3d c_W = pose.Apply(hidden_is_child ? jt.c_parent() : jt.c_child());
       if (!sphere && count < 2) {
@@ -253,6 +257,10 @@ std::span<const predict::JointAnchor> SkeletonTracker::PrepareAnchors(const Mark
     Eigen::Vector3d p = Eigen::Vector3d::Zero();
     for (int i = 0; i < count; ++i) p += found[At(i)].c_W - R * found[At(i)].c_S;
     p /= count;
+    prepared_[s] = 3;
+    prepared_pose_[s].ok = true;
+    prepared_pose_[s].R_CA = R;
+    prepared_pose_[s].t = p;
     for (std::size_t a = first_anchor; a < anchors_.size(); ++a) {
       for (std::size_t k = 0; k < markers.size(); ++k) {
         if (markers[k] != anchors_[a].marker) continue;

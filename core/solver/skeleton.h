@@ -121,7 +121,7 @@ class SkeletonTracker {
 
   // Anchors: the per-frame list, and the poses of neighbours from measured markers only.
   std::vector<predict::JointAnchor> anchors_;
-  std::vector<char> prepared_;  // 0 not tried, 1 posed, 2 not posable
+  std::vector<char> prepared_;  // 0 not tried, 1 posed, 2 not posable, 3 hidden: its prior
   std::vector<pose::HornResult> prepared_pose_;
   // Per hidden segment: the joint whose neighbour leads its prior (-1: not hidden), and the
   // segment's and that neighbour's orientations in the last frame before.
