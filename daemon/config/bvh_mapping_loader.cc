@@ -3,22 +3,14 @@
 #include <toml++/toml.h>
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
+
+#include "daemon/config/toml_support.h"
 
 namespace skel::config {
 namespace {
 
-[[noreturn]] void Fail(const std::string& source, const std::string& key,
-                       const std::string& problem) {
-  throw ConfigError(source + ": " + key + ": " + problem);
-}
-
-std::string TypeName(const toml::node& node) {
-  std::ostringstream os;
-  os << node.type();
-  return os.str();
-}
+using internal::Fail;
+using internal::TypeName;
 
 std::string String(const toml::node& node, const std::string& source, const std::string& key) {
   if (!node.is_string()) Fail(source, key, "must be a string, not " + TypeName(node));
@@ -63,14 +55,7 @@ void ReadTable(const toml::table& root, const char* key, const std::array<Known,
 }  // namespace
 
 synth::BvhMapping ParseBvhMapping(std::string_view toml_text, const std::string& source) {
-  toml::table root;
-  try {
-    root = toml::parse(toml_text, source);
-  } catch (const toml::parse_error& e) {
-    const auto& where = e.source().begin;
-    throw ConfigError(source + ":" + std::to_string(where.line) + ":" +
-                      std::to_string(where.column) + ": " + std::string(e.description()));
-  }
+  const toml::table root = internal::ParseToml(toml_text, source);
   for (const auto& [key, value] : root) {
     const std::string_view k = key.str();
     if (k != "name" && k != "base" && k != "mm_per_unit" && k != "up" && k != "skip_frames" &&
@@ -128,11 +113,7 @@ synth::BvhMapping ParseBvhMapping(std::string_view toml_text, const std::string&
 }
 
 synth::BvhMapping LoadBvhMapping(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open the BVH mapping file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return ParseBvhMapping(text.str(), path);
+  return ParseBvhMapping(internal::ReadConfigFile(path, "BVH mapping"), path);
 }
 
 }  // namespace skel::config

@@ -2,22 +2,13 @@
 
 #include <toml++/toml.h>
 
-#include <fstream>
-#include <sstream>
+#include "daemon/config/toml_support.h"
 
 namespace skel::config {
 namespace {
 
-[[noreturn]] void Fail(const std::string& source, const std::string& key,
-                       const std::string& problem) {
-  throw ConfigError(source + ": " + key + ": " + problem);
-}
-
-std::string TypeName(const toml::node& node) {
-  std::ostringstream os;
-  os << node.type();
-  return os.str();
-}
+using internal::Fail;
+using internal::TypeName;
 
 void CheckKeys(const toml::table& table, std::initializer_list<std::string_view> allowed,
                const std::string& source, const std::string& where) {
@@ -113,14 +104,7 @@ MarkerSetSpec ReadSpec(const toml::table& root, const std::string& source) {
 }  // namespace
 
 MarkerSet ParseMarkerSet(std::string_view toml_text, const std::string& source) {
-  toml::table root;
-  try {
-    root = toml::parse(toml_text, source);
-  } catch (const toml::parse_error& e) {
-    const auto& where = e.source().begin;
-    throw ConfigError(source + ":" + std::to_string(where.line) + ":" +
-                      std::to_string(where.column) + ": " + std::string(e.description()));
-  }
+  const toml::table root = internal::ParseToml(toml_text, source);
   const MarkerSetSpec spec = ReadSpec(root, source);
   try {
     return MarkerSet::Build(spec);
@@ -130,11 +114,7 @@ MarkerSet ParseMarkerSet(std::string_view toml_text, const std::string& source) 
 }
 
 MarkerSet LoadMarkerSet(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open the marker-set file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return ParseMarkerSet(text.str(), path);
+  return ParseMarkerSet(internal::ReadConfigFile(path, "marker-set"), path);
 }
 
 }  // namespace skel::config
