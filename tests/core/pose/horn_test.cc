@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/SVD>
 #include <random>
 
 namespace skel::pose {
@@ -64,6 +65,61 @@ TEST(Horn, NoiseShowsInTheResidualAndWeightsSilenceOutliers) {
   const HornResult without = AbsoluteOrientation(a, b, nullptr, 7);
   EXPECT_LT((weighted.R_CA - without.R_CA).norm(), 1e-12);
   EXPECT_LT((weighted.t - without.t).norm(), 1e-9);
+}
+
+// Thousands of seeded noisy, weighted cases against an independent solution: the weighted
+// Kabsch rotation from the SVD of the cross-covariance (with the reflection fix).
+TEST(Horn, NoisyWeightedCasesMatchTheSvdSolution) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-150.0, 150.0);
+  std::uniform_real_distribution<double> weight(0.05, 1.0);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  int compared = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    const int count = 3 + trial % 14;
+    const double sigma = 0.5 * (trial % 7);  // 0 to 3 mm
+    const bool weighted = trial % 2 == 1;
+    const Eigen::Matrix3d R = RandomRotation(rng);
+    const Eigen::Vector3d t(u(rng), u(rng), u(rng));
+    Eigen::Vector3d a[kMaxHornPoints], b[kMaxHornPoints];
+    double w[kMaxHornPoints];
+    for (int i = 0; i < count; ++i) {
+      a[i] = Eigen::Vector3d(u(rng), u(rng), u(rng));
+      b[i] = R * a[i] + t + sigma * Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+      w[i] = weighted ? weight(rng) : 1.0;
+    }
+    const HornResult r = AbsoluteOrientation(a, b, w, count);
+    if (!r.ok) {
+      ASSERT_LT(r.spread_mm2, HornOptions{}.min_spread_mm2) << trial;
+      continue;
+    }
+    double total = 0.0;
+    Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
+    for (int i = 0; i < count; ++i) {
+      total += w[i];
+      ca += w[i] * a[i];
+      cb += w[i] * b[i];
+    }
+    ca /= total;
+    cb /= total;
+    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+    for (int i = 0; i < count; ++i) H += w[i] * (a[i] - ca) * (b[i] - cb).transpose();
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    // Skip draws whose optimum is (nearly) not unique: the two smallest singular values of a
+    // coplanar set with a reflection ambiguity, or a near-degenerate cross-covariance.
+    const Eigen::Vector3d sv = svd.singularValues();
+    if (sv(1) < 1e-3 * sv(0)) continue;
+    Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+    D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+    const Eigen::Matrix3d kabsch = svd.matrixV() * D * svd.matrixU().transpose();
+    ASSERT_LT((r.R_CA - kabsch).norm(), 1e-7) << "trial " << trial << " points " << count;
+    ASSERT_LT((r.t - (cb - kabsch * ca)).norm(), 1e-5) << trial;
+    ASSERT_NEAR(r.R_CA.determinant(), 1.0, 1e-12);
+    // And the residual is the noise's size.
+    ASSERT_LT(r.rms_residual_mm, 3.0 * sigma + 1e-6) << trial;
+    ++compared;
+  }
+  EXPECT_GT(compared, 3900);
 }
 
 TEST(Horn, RejectsDegenerateReferences) {
