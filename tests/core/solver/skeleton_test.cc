@@ -82,8 +82,8 @@ TEST(Skeleton, ProceduralJointCentresAreRecovered) {
       EXPECT_LT(e.rms(j), 6.0) << kStandardJoints[j].name;
     }
   }
-  // The procedural lumbar joint moves by a few degrees only; everything else converges.
-  EXPECT_GE(converged, 13);
+  // Every joint of the performer moves about two axes, so every one converges.
+  EXPECT_EQ(converged, 14);
   for (const char* name : {"r_hip", "l_hip", "r_knee", "l_knee", "r_elbow", "r_shoulder"}) {
     const auto j = static_cast<std::size_t>(*suit.FindJoint(name));
     EXPECT_EQ(e.uninitialised[j], 0) << name;
