@@ -36,6 +36,29 @@ void SegmentTracker::CopyStateFrom(const SegmentTracker& other) {
   markers_ = std::move(markers);
 }
 
+HornResult SegmentTracker::FitMeasured(std::span<const MarkerInput> inputs,
+                                       const Eigen::Vector3d* extra_S,
+                                       const Eigen::Vector3d* extra_W) const {
+  if (!initialized()) return {};
+  std::array<Eigen::Vector3d, kMaxHornPoints> a;
+  std::array<Eigen::Vector3d, kMaxHornPoints> b;
+  int count = 0;
+  if (extra_S != nullptr && extra_W != nullptr) {
+    a[0] = *extra_S;
+    b[0] = *extra_W;
+    count = 1;
+  }
+  for (std::size_t k = 0; k < markers_.size() && count < kMaxHornPoints; ++k) {
+    const MarkerInput& m = inputs[static_cast<std::size_t>(markers_[k])];
+    if (!m.measured || !m.p_WM.allFinite()) continue;
+    a[static_cast<std::size_t>(count)] = reference_[k];
+    b[static_cast<std::size_t>(count)] = m.p_WM;
+    ++count;
+  }
+  if (count < 3) return {};
+  return AbsoluteOrientation(a.data(), b.data(), nullptr, count);
+}
+
 void SegmentTracker::SetExtraPoint(const Eigen::Vector3d& p_S, const Eigen::Vector3d& p_W,
                                    double weight) {
   has_extra_ = weight > 0.0 && p_S.allFinite() && p_W.allFinite();

@@ -70,6 +70,13 @@ class SegmentTracker {
     return reference_[static_cast<std::size_t>(k)];
   }
   [[nodiscard]] int marker_count() const { return static_cast<int>(markers_.size()); }
+  [[nodiscard]] const std::vector<int>& markers() const { return markers_; }
+  // The pose from this frame's measured markers alone (before any prediction), with an optional
+  // extra point (p_S, p_W) as in SetExtraPoint. Not ok when uninitialised or fewer than three
+  // points. Does not change the tracker.
+  [[nodiscard]] HornResult FitMeasured(std::span<const MarkerInput> inputs,
+                                       const Eigen::Vector3d* extra_S = nullptr,
+                                       const Eigen::Vector3d* extra_W = nullptr) const;
   // What an uninitialised segment is waiting for: complete frames so far out of init_frames.
   [[nodiscard]] int complete_frames() const { return complete_run_; }
 

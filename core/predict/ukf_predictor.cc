@@ -76,11 +76,16 @@ MarkerEstimate UkfPredictor::StepMarker(int m) {
         information += 1.0 / (s * s);
         weighted += p / (s * s);
       }
-      // A prior from the hidden segment's own pose, carried by its joint centres, if given.
+      // Joint centres to tracked neighbours of a hidden segment (sorted by marker): more
+      // distance constraints, and the prior that came with them (the hidden segment's own pose,
+      // carried by its joint centres).
+      int anchored = 0;
       const JointAnchor* anchor_prior = nullptr;
       for (const JointAnchor& a : anchors_) {
         if (a.marker > m) break;
-        if (a.marker == m && a.has_prior) anchor_prior = &a;
+        if (a.marker != m) continue;
+        anchored += z.AddDistance(a.p_W, a.distance_mm, options_.joint_anchor_sigma_mm) ? 1 : 0;
+        if (a.has_prior) anchor_prior = &a;
       }
       if (anchor_prior != nullptr) p = anchor_prior->prior_W;
       if (neighbours < options_.skeleton_prior_below_neighbours &&
@@ -97,14 +102,6 @@ MarkerEstimate UkfPredictor::StepMarker(int m) {
       }
       if (information > 0.0) z.SetPosition(weighted / information, 1.0 / std::sqrt(information));
       if (distances > 0) constrained = MarkerState::kDistance;
-      // Joint centres to tracked neighbours of a hidden segment: more distance constraints.
-      int anchored = 0;
-      for (const JointAnchor& a : anchors_) {
-        if (a.marker > m) break;
-        if (a.marker == m && z.AddDistance(a.p_W, a.distance_mm, options_.joint_anchor_sigma_mm)) {
-          ++anchored;
-        }
-      }
       if (anchored > 0) constrained = MarkerState::kSkeleton;
     }
     if (input.has_ray) {

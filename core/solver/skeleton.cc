@@ -3,7 +3,6 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <cstdio>
 #include <queue>
 #include <sstream>
 
@@ -37,6 +36,7 @@ const char* ToString(WaitingFor what) {
 bool SkeletonOptions::IsValid(std::string* why) const {
   std::string problem;
   if (!joint.estimator.IsValid(&problem)) {
+    // `problem` names the estimator option.
   } else if (segment.init_frames < 1) {
     problem = "segment.init_frames must be >= 1";
   } else if (segment.reference_frames < 1) {
@@ -67,8 +67,8 @@ SkeletonTracker::SkeletonTracker(const MarkerSet& markers, const SkeletonOptions
   const int n = static_cast<int>(segments.size());
   trackers_.reserve(At(n));
   for (const Segment& s : segments) {
-    segment_markers_.push_back(s.markers);
     trackers_.emplace_back(s.markers, options.segment);
+    for (int m : s.markers) marker_count_ = std::max(marker_count_, At(m) + 1);
   }
   parent_joint_.assign(At(n), -1);
   segment_joints_.resize(At(n));
@@ -113,13 +113,13 @@ SkeletonTracker::SkeletonTracker(const MarkerSet& markers, const SkeletonOptions
   needs_joint_point_.assign(At(n), 0);
   collinear_checked_.assign(At(n), 0);
   for (int s = 0; s < n; ++s) {
-    needs_joint_point_[At(s)] = parent_joint_[At(s)] >= 0 && segment_markers_[At(s)].size() < 3;
+    needs_joint_point_[At(s)] = parent_joint_[At(s)] >= 0 && trackers_[At(s)].markers().size() < 3;
   }
   joint_point_S_.assign(At(n), Eigen::Vector3d::Zero());
   joint_point_revision_.assign(At(n), 0);
   std::size_t anchor_capacity = 0;
   for (int s = 0; s < n; ++s) {
-    anchor_capacity += segment_markers_[At(s)].size() * segment_joints_[At(s)].size();
+    anchor_capacity += trackers_[At(s)].markers().size() * segment_joints_[At(s)].size();
   }
   anchors_.reserve(anchor_capacity);
   prepared_.assign(At(n), 0);
@@ -134,12 +134,9 @@ void SkeletonTracker::PosePrepared(int segment, const MarkerFrame& in) {
   if (state != 0) return;
   state = 2;
   const pose::SegmentTracker& tracker = trackers_[At(segment)];
-  const auto& markers = segment_markers_[At(segment)];
-  if (!tracker.initialized()) return;
-  std::array<Eigen::Vector3d, pose::kMaxHornPoints> a;
-  std::array<Eigen::Vector3d, pose::kMaxHornPoints> b;
-  int count = 0;
-  if (needs_joint_point_[At(segment)] != 0) {
+  if (needs_joint_point_[At(segment)] == 0) {
+    prepared_pose_[At(segment)] = tracker.FitMeasured(in.markers);
+  } else {
     // Posed with its parent joint's centre: from the parent's own measured pose (the tree is
     // finite and acyclic, so this recursion ends).
     const int j = parent_joint_[At(segment)];
@@ -147,30 +144,17 @@ void SkeletonTracker::PosePrepared(int segment, const MarkerFrame& in) {
     const int parent = joint_parent_[At(j)];
     PosePrepared(parent, in);
     if (prepared_[At(parent)] != 1) return;
-    a[0] = joint_point_S_[At(segment)];
-    b[0] = prepared_pose_[At(parent)].Apply(joint_trackers_[At(j)].c_parent());
-    count = 1;
+    const Eigen::Vector3d c_W = prepared_pose_[At(parent)].Apply(joint_trackers_[At(j)].c_parent());
+    prepared_pose_[At(segment)] =
+        tracker.FitMeasured(in.markers, &joint_point_S_[At(segment)], &c_W);
   }
-  for (std::size_t k = 0; k < markers.size() && count < pose::kMaxHornPoints; ++k) {
-    const MarkerInput& m = in.markers[At(markers[k])];
-    if (!m.measured || !m.p_WM.allFinite()) continue;
-    a[At(count)] = tracker.reference(static_cast<int>(k));
-    b[At(count)] = m.p_WM;
-    ++count;
-  }
-  if (count < 3) return;
-  prepared_pose_[At(segment)] = pose::AbsoluteOrientation(a.data(), b.data(), nullptr, count);
   if (prepared_pose_[At(segment)].ok) state = 1;
 }
 
 std::span<const predict::JointAnchor> SkeletonTracker::PrepareAnchors(const MarkerFrame& in) {
   anchors_.clear();
   std::fill(prepared_.begin(), prepared_.end(), 0);
-  std::size_t marker_count = 0;
-  for (const auto& list : segment_markers_) {
-    for (int m : list) marker_count = std::max(marker_count, At(m) + 1);
-  }
-  if (in.markers.size() < marker_count) return {};
+  if (in.markers.size() < marker_count_) return {};
   // Parents first, so that a hidden segment next to another hidden one can take that one's
   // prior pose of this frame (state 3) as its neighbour's pose: a hidden hand on a hidden
   // forearm still hangs on the elbow.
@@ -178,7 +162,7 @@ std::span<const predict::JointAnchor> SkeletonTracker::PrepareAnchors(const Mark
     const std::size_t s = At(segment);
     const pose::SegmentTracker& tracker = trackers_[s];
     if (!tracker.initialized()) continue;
-    const auto& markers = segment_markers_[s];
+    const auto& markers = trackers_[s].markers();
     bool any_measured = false;
     for (int m : markers) any_measured = any_measured || in.markers[At(m)].measured;
     if (any_measured) {
@@ -294,7 +278,7 @@ void SkeletonTracker::UpdateJointPoint(int segment, std::span<const MarkerEstima
     // measured and the parent is tracked: the smallest rotation of the two-marker reference
     // onto the markers sets the roll about their line that the third point then keeps.
     // The two measured markers farthest apart in the reference.
-    const auto& markers = segment_markers_[At(segment)];
+    const auto& markers = trackers_[At(segment)].markers();
     if (markers.size() < 2 || !tracker.initialized() ||
         parent.state != pose::SegmentState::kTracked) {
       tracker.SetExtraPoint(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.0);
@@ -362,7 +346,7 @@ void SkeletonTracker::RefreshJointPoint(int segment) {
 
 void SkeletonTracker::CheckCollinear(int segment) {
   collinear_checked_[At(segment)] = 1;
-  const auto& markers = segment_markers_[At(segment)];
+  const auto& markers = trackers_[At(segment)].markers();
   const int j = parent_joint_[At(segment)];
   if (j < 0 || markers.size() < 3 || needs_joint_point_[At(segment)] != 0) return;
   const pose::SegmentTracker& tracker = trackers_[At(segment)];
@@ -447,7 +431,7 @@ void SkeletonTracker::ResetSegment(int segment) {
   // A segment made to need its joint's centre by collinear markers is checked again.
   const int parent = parent_joint_[At(segment)];
   if (collinear_checked_[At(segment)] != 0 && needs_joint_point_[At(segment)] != 0 &&
-      segment_markers_[At(segment)].size() >= 3 && parent >= 0) {
+      trackers_[At(segment)].markers().size() >= 3 && parent >= 0) {
     needs_joint_point_[At(segment)] = 0;
     joint_trackers_[At(parent)].UseTwoPoses();
   }
@@ -505,8 +489,8 @@ std::vector<std::string> SkeletonTracker::Describe() const {
            << " complete frames)";
     } else {
       line << " (" << pose::ToString(poses_[s].state) << ", " << poses_[s].measured << " of "
-           << segment_markers_[s].size() << " markers measured, residual " << poses_[s].residual_mm
-           << " mm)";
+           << trackers_[s].markers().size() << " markers measured, residual "
+           << poses_[s].residual_mm << " mm)";
     }
     lines.push_back(line.str());
   }

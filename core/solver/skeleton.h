@@ -73,9 +73,6 @@ class SkeletonTracker {
 
   [[nodiscard]] std::span<const pose::SegmentPose> segments() const { return poses_; }
   [[nodiscard]] std::span<const JointEstimate> joints() const { return joints_; }
-  [[nodiscard]] const pose::SegmentTracker& segment_tracker(int s) const {
-    return trackers_[static_cast<std::size_t>(s)];
-  }
   [[nodiscard]] const joints::JointTracker& joint_tracker(int j) const {
     return joint_trackers_[static_cast<std::size_t>(j)];
   }
@@ -98,7 +95,7 @@ class SkeletonTracker {
   void RefreshJointPoint(int segment);
 
   SkeletonOptions options_;
-  std::vector<std::vector<int>> segment_markers_;
+  std::size_t marker_count_ = 0;  // markers the set's segments refer to (frames must have them)
   std::vector<pose::SegmentTracker> trackers_;
   std::vector<joints::JointTracker> joint_trackers_;
   std::vector<int> joint_parent_, joint_child_;

@@ -91,6 +91,11 @@ void Run(const JointsOptions& o) {
   std::ofstream out(o.json);
   if (!out) throw std::runtime_error(o.json + ": cannot open for writing");
   JsonWriter j(out);
+  const auto array = [&j](const char* key, const auto& values) {
+    j.Key(key).BeginArray();
+    for (const auto v : values) j.Value(static_cast<double>(v));
+    j.EndArray();
+  };
   j.BeginObject();
   j.Key("joints_csv").Value(o.in);
   j.Key("bones_after_s").Value(o.bones_after_s);
@@ -111,31 +116,17 @@ void Run(const JointsOptions& o) {
   if (table) {
     j.Key("truth_csv").Value(o.truth);
     j.Key("matched_frames").Value(static_cast<double>(table->matched_frames));
-    j.Key("after_s").BeginArray();
-    for (double a : table->after_s) j.Value(a);
-    j.EndArray();
-    j.Key("median_rmse_mm").BeginArray();
-    for (double v : table->median_rmse_mm) j.Value(v);
-    j.EndArray();
-    j.Key("worst_rmse_mm").BeginArray();
-    for (double v : table->worst_rmse_mm) j.Value(v);
-    j.EndArray();
+    array("after_s", table->after_s);
+    array("median_rmse_mm", table->median_rmse_mm);
+    array("worst_rmse_mm", table->worst_rmse_mm);
     j.Key("joints").BeginArray();
     for (const eval::JointErrorRow& row : table->rows) {
       j.BeginObject();
       j.Key("joint").Value(row.joint);
-      j.Key("rmse_mm").BeginArray();
-      for (double v : row.rmse_mm) j.Value(v);
-      j.EndArray();
-      j.Key("max_mm").BeginArray();
-      for (double v : row.max_mm) j.Value(v);
-      j.EndArray();
-      j.Key("compared").BeginArray();
-      for (int v : row.compared) j.Value(static_cast<double>(v));
-      j.EndArray();
-      j.Key("uninitialised").BeginArray();
-      for (int v : row.uninitialised) j.Value(static_cast<double>(v));
-      j.EndArray();
+      array("rmse_mm", row.rmse_mm);
+      array("max_mm", row.max_mm);
+      array("compared", row.compared);
+      array("uninitialised", row.uninitialised);
       j.EndObject();
     }
     j.EndArray();
